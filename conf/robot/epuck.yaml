@@ -1,0 +1,19 @@
+# The e-puck (paper V-A, VI-A; DESIGN.md "The world"). Every robot constant lives here.
+name: epuck
+diameter: 0.07          # m, body disc
+axle_length: 0.052      # m, wheel separation
+# IR proximity sensors ps0..ps7 in the e-puck's order (clockwise from front-right);
+# angles from the heading in rad, counter-clockwise positive.
+sensor_angles: [-0.30, -0.80, -1.57, -2.64, 2.64, 1.57, 0.80, 0.30]
+sensor_range: 0.04      # m, each ray runs this far outward from the body surface
+sensor_height: 0.02     # m above the floor
+body_height: 0.05       # m (Bullet body only; the robot is a kinematic disc)
+# The six actions of the paper's Table 1, in index order. Either body velocities
+# (linear m/s, angular rad/s, CCW +) or wheel rim speeds (m/s).
+actions:
+  - {name: FF, linear: 0.157, angular: 0.0}     # fast forward
+  - {name: SF, linear: 0.035, angular: 0.0}     # slow forward
+  - {name: TR, linear: 0.0, angular: -0.66}     # turn right in place
+  - {name: TL, linear: 0.0, angular: 0.66}      # turn left in place
+  - {name: OR, left_wheel: 0.0, right_wheel: 0.035}   # one wheel: right wheel turns
+  - {name: OL, left_wheel: 0.035, right_wheel: 0.0}   # one wheel: left wheel turns

@@ -1,0 +1,1 @@
+"""The commands behind ``fbcl <command>``: each a plain ``run(cfg, verb) -> dict``."""

@@ -1,0 +1,82 @@
+"""Helpers shared by the commands: building the world from config, result files, terminal tables."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from omegaconf import DictConfig
+
+from fbcl.errors import ConfigError
+from fbcl.layouts.model import Layout
+from fbcl.layouts.resolve import layout_from_config
+from fbcl.world.arena import World
+from fbcl.world.robot import RobotSpec, WorldSpec
+
+log = logging.getLogger(__name__)
+
+
+def specs_from_config(cfg: DictConfig, layout: Layout | None = None) -> tuple[RobotSpec, WorldSpec]:
+    robot = RobotSpec.from_config(cfg.robot)
+    world = WorldSpec.from_config(cfg.world, goal=layout.goal if layout is not None else None)
+    return robot, world
+
+
+def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1,
+               seed: int | None = None) -> World:
+    """A World over ``layout`` (default: the config's ``obstacles``) with the config's physics."""
+    layout = layout if layout is not None else layout_from_config(cfg.obstacles)
+    robot, world = specs_from_config(cfg, layout)
+    return World(robot, world, layout, num_robots, seed=cfg.seed if seed is None else seed)
+
+
+def output_path(cfg: DictConfig, suffixes: Sequence[str]) -> Path | None:
+    """``out=PATH`` checked against the allowed suffixes before any work is done."""
+    if cfg.get("out") in (None, ""):
+        return None
+    path = Path(str(cfg.out))
+    if path.suffix.lower() not in suffixes:
+        raise ConfigError(f"out: {str(path)!r} must end in one of {list(suffixes)}")
+    return path
+
+
+def write_json(path: Path, payload: Any) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(payload, indent=2, allow_nan=False, default=_json_default) + "\n")
+    tmp.replace(path)  # never leave a half-written result behind
+    log.info("wrote %s", path)
+    return path
+
+
+def _json_default(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
+
+
+def format_table(rows: Iterable[Sequence[Any]], headers: Sequence[str]) -> str:
+    """A plain aligned text table; floats get 4 significant decimals."""
+    def cell(v: Any) -> str:
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return "nan" if math.isnan(v) else f"{v:.4g}" if abs(v) >= 1e4 else f"{v:.4f}".rstrip("0").rstrip(".") or "0"
+        return str(v)
+
+    body = [[cell(v) for v in row] for row in rows]
+    widths = [max([len(h)] + [len(r[i]) for r in body]) for i, h in enumerate(headers)]
+    line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in body]
+    return "\n".join(out)
+
+
+def show(text: str) -> None:
+    """Command output for the person at the terminal (library code logs instead)."""
+    sys.stdout.write(text + "\n")
+    sys.stdout.flush()

@@ -1,0 +1,39 @@
+"""The top-level config schema, registered as ``fbcl_schema`` (first in conf/config.yaml's defaults)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+
+from fbcl.config.commands import BenchConfig, RolloutConfig
+from fbcl.config.obstacles import ObstaclesConfig
+from fbcl.config.robot import RobotConfig
+from fbcl.config.validation import ValidationConfig
+from fbcl.config.world import WorldConfig
+
+
+@dataclass
+class FbclConfig:
+    seed: int = 0  # run seed: training, exploration, random starts (never a layout's own seed)
+    out: Optional[str] = None  # result file written by the command (JSON for numbers, PNG pictures)
+    resume: bool = False  # continue the unfinished run with the same config hash
+    device: str = "cpu"  # torch device
+    torch_threads: int = 2  # torch.set_num_threads
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    world: WorldConfig = field(default_factory=WorldConfig)
+    obstacles: ObstaclesConfig = field(default_factory=ObstaclesConfig)
+    rollout: RolloutConfig = field(default_factory=RolloutConfig)
+    bench: BenchConfig = field(default_factory=BenchConfig)
+    validation: ValidationConfig = field(default_factory=ValidationConfig)
+    agent: Any = None
+    curriculum: Any = None
+    logger: Any = None
+    policy: Any = None
+    experiment: Any = None
+    paths: Any = None
+
+
+def register_configs() -> None:
+    ConfigStore.instance().store(name="fbcl_schema", node=FbclConfig)

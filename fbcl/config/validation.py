@@ -1,0 +1,28 @@
+"""Schema of conf/validation/*.yaml: an ordered validation suite and its start protocol."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+
+@dataclass
+class StartProtocolConfig:
+    per_side: int = 100  # starts per side of the square (4 sides: 400 starts)
+    inset: float = 0.1  # m, the square's distance from the walls
+    # What to do with a start that lands in or touching an obstacle: "nearest_free" slides it
+    # along the square's perimeter to the nearest free point (documented in fbcl.layouts.suite).
+    blocked_rule: str = "nearest_free"
+    clearance: float = 0.005  # m, free space a start must keep around the robot disc
+
+
+@dataclass
+class ValidationConfig:
+    name: str = "paper"
+    # Ordered layouts: a conf/obstacles/ name, or a layout file path (contains "/" or ends in .yaml)
+    envs: list[str] = field(default_factory=list)
+    p_success: float = 0.99  # P_success: a layout passes at success rate >= this
+    seed: int = 0  # seeds the random start headings (never the run seed)
+    max_steps: Optional[int] = None  # steps per validation episode; default world.max_steps
+    starts: StartProtocolConfig = field(default_factory=StartProtocolConfig)
+    max_starts: Optional[int] = None  # use only the first N starts (smoke tests); null = all

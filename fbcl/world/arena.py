@@ -1,0 +1,324 @@
+"""A PyBullet world holding one obstacle layout and N kinematic e-puck robots.
+
+Robots never see or touch each other: their bodies sit in their own collision group with an empty
+collision mask (Bullet filters pairs with AND), and the IR rays are cast with a mask that admits
+only the obstacle group, so one ``rayTestBatch`` call senses the whole batch. Bullet answers only
+the rays (against triangle-mesh prisms, which it intersects exactly); collisions are decided by the
+exact analytic clearances of :mod:`fbcl.world.geometry`, so no collision margin leaks in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pybullet
+
+from fbcl.errors import ConfigError
+from fbcl.layouts.model import Circle, Layout, Rectangle
+from fbcl.world.geometry import ObstacleArrays, clearance
+from fbcl.world.kinematics import integrate, wrap_angle
+from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
+
+OBSTACLE_GROUP = 0b01  # walls and obstacles: what the IR rays can hit
+ROBOT_GROUP = 0b10  # robot bodies: invisible to rays, colliding with nothing
+_MAX_RAYS_PER_CALL = 16384  # pybullet's rayTestBatch limit; larger batches are split
+
+
+@dataclass
+class StepResult:
+    """What one step returns for the robots it moved (all arrays indexed like ``idx``)."""
+
+    observation: np.ndarray  # (n, 2 + n_sensors): [d m, θ rad, ps0..ps7 m]
+    reward: np.ndarray  # (n,)
+    terminated: np.ndarray  # (n,) bool: goal or collision
+    truncated: np.ndarray  # (n,) bool: timeout or immobile
+    outcome: np.ndarray  # (n,) int, see fbcl.world.robot.OUTCOMES
+
+
+def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float
+                ) -> tuple[list[list[float]], list[int]]:
+    """A closed triangle mesh of a vertical prism over a convex polygon (CCW), z in [0, height]."""
+    n = len(polygon)
+    vertices = [[x, y, 0.0] for x, y in polygon] + [[x, y, height] for x, y in polygon]
+    indices: list[int] = []
+    for i in range(n):
+        j = (i + 1) % n
+        indices += [i, j, n + j, i, n + j, n + i]
+    for i in range(1, n - 1):
+        indices += [0, i + 1, i, n, n + i, n + i + 1]
+    return vertices, indices
+
+
+def circle_segments(radius: float, tolerance: float) -> int:
+    """Polygon sides so that the inscribed polygon stays within ``tolerance`` of the circle."""
+    if tolerance >= radius:
+        return 16
+    return max(32, math.ceil(math.pi / math.acos(1.0 - tolerance / radius)))
+
+
+class World:
+    """N robots in one arena; every array attribute is indexed by robot."""
+
+    def __init__(self, robot: RobotSpec, spec: WorldSpec, layout: Layout, num_robots: int,
+                 seed: int | None = 0) -> None:
+        if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
+            raise ConfigError(f"num_robots: {num_robots!r} must be an integer >= 1")
+        self.robot = robot
+        self.spec = spec
+        self.layout = layout
+        self.num_robots = int(num_robots)
+        self.goal = np.asarray(layout.goal if layout.goal is not None else spec.goal, dtype=np.float64)
+        self.obstacles = ObstacleArrays.from_layout(layout)
+        self._check_layout_fits()
+        self.rng = np.random.default_rng(seed)
+        self.client = pybullet.connect(pybullet.DIRECT)
+        self._build_static()
+        self._build_robots()
+        n = self.num_robots
+        self.x = np.zeros(n)
+        self.y = np.zeros(n)
+        self.heading = np.zeros(n)
+        self.sensors = np.full((n, robot.n_sensors), robot.sensor_range)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.best_distance = np.zeros(n)
+        self.steps_since_progress = np.zeros(n, dtype=np.int64)
+        self.done = np.ones(n, dtype=bool)  # nothing has been reset yet
+        self.outcome = np.zeros(n, dtype=np.int64)
+        self._ray_z = robot.sensor_height
+
+    # ------------------------------------------------------------------ construction
+    def _check_layout_fits(self) -> None:
+        w, h = self.spec.size
+        for i, o in enumerate(self.layout.obstacles):
+            pts = ([(o.x - o.radius, o.y - o.radius), (o.x + o.radius, o.y + o.radius)]
+                   if isinstance(o, Circle) else o.corners())
+            if any(not (0 <= px <= w and 0 <= py <= h) for px, py in pts):
+                raise ConfigError(f"layout {self.layout.name}: obstacles[{i}] {o.to_dict()} leaves "
+                                  f"the arena [0, {w}] x [0, {h}]")
+
+    def _add_static(self, vertices: list[list[float]], indices: list[int],
+                    position: Sequence[float], yaw: float = 0.0) -> int:
+        shape = pybullet.createCollisionShape(
+            pybullet.GEOM_MESH, vertices=vertices, indices=indices,
+            flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=self.client)
+        body = pybullet.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=shape, basePosition=list(position),
+            baseOrientation=pybullet.getQuaternionFromEuler([0.0, 0.0, yaw]),
+            physicsClientId=self.client)
+        pybullet.setCollisionFilterGroupMask(body, -1, OBSTACLE_GROUP, OBSTACLE_GROUP,
+                                             physicsClientId=self.client)
+        return body
+
+    def _build_static(self) -> None:
+        w, h = self.spec.size
+        t, height = self.spec.wall_thickness, self.spec.wall_height
+        self.obstacle_bodies: list[int] = []
+        # Walls lie just outside [0, w] x [0, h], so their inner faces are the arena's edges.
+        for cx, cy, hx, hy in ((w / 2, -t / 2, w / 2 + t, t / 2), (w / 2, h + t / 2, w / 2 + t, t / 2),
+                               (-t / 2, h / 2, t / 2, h / 2 + t), (w + t / 2, h / 2, t / 2, h / 2 + t)):
+            verts, idx = _prism_mesh([(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)], height)
+            self._add_static(verts, idx, (cx, cy, 0.0))
+        for o in self.layout.obstacles:
+            if isinstance(o, Circle):
+                n = circle_segments(o.radius, self.spec.circle_tolerance)
+                poly = [(o.radius * math.cos(2 * math.pi * k / n), o.radius * math.sin(2 * math.pi * k / n))
+                        for k in range(n)]
+                verts, idx = _prism_mesh(poly, self.spec.wall_height)
+                self.obstacle_bodies.append(self._add_static(verts, idx, (o.x, o.y, 0.0)))
+            elif isinstance(o, Rectangle):
+                hw, hh = o.width / 2, o.height / 2
+                verts, idx = _prism_mesh([(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)],
+                                         self.spec.wall_height)
+                self.obstacle_bodies.append(self._add_static(verts, idx, (o.x, o.y, 0.0), o.yaw))
+
+    def _build_robots(self) -> None:
+        shape = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=self.robot.radius,
+                                              height=self.robot.body_height,
+                                              physicsClientId=self.client)
+        self.robot_bodies = []
+        for _ in range(self.num_robots):
+            body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
+                                            basePosition=[0.0, 0.0, self.robot.body_height / 2],
+                                            physicsClientId=self.client)
+            pybullet.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, 0, physicsClientId=self.client)
+            self.robot_bodies.append(body)
+
+    def close(self) -> None:
+        if self.client is not None and pybullet.isConnected(self.client):
+            pybullet.disconnect(self.client)
+        self.client = None
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def seed(self, seed: int | None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    # ------------------------------------------------------------------ queries
+    def goal_distance(self, idx: np.ndarray | slice = slice(None)) -> np.ndarray:
+        return np.hypot(self.goal[0] - self.x[idx], self.goal[1] - self.y[idx])
+
+    def clearance(self, xy: np.ndarray) -> np.ndarray:
+        """Free space (m) around robot discs centred at ``xy`` (P, 2); ≤ 0 means contact."""
+        return clearance(np.asarray(xy, dtype=np.float64).reshape(-1, 2), self.robot.radius,
+                         self.obstacles, self.spec.size)
+
+    def observation(self, idx: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """[d, θ, ps0..ps7] in SI units: goal distance (m), goal bearing from heading (rad, (−π, π])."""
+        dx = self.goal[0] - self.x[idx]
+        dy = self.goal[1] - self.y[idx]
+        bearing = wrap_angle(np.arctan2(dy, dx) - self.heading[idx])
+        return np.column_stack([np.hypot(dx, dy), bearing, self.sensors[idx]])
+
+    def _sense(self, idx: np.ndarray) -> None:
+        """Cast every selected robot's IR rays in one rayTestBatch call (split only past Bullet's cap)."""
+        r, reach = self.robot.radius, self.robot.sensor_range
+        angles = self.heading[idx, None] + self.robot.sensor_angles[None, :]
+        cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
+        cx = np.repeat(self.x[idx], self.robot.n_sensors)
+        cy = np.repeat(self.y[idx], self.robot.n_sensors)
+        z = np.full(cx.shape, self._ray_z)
+        starts = np.column_stack([cx + r * cos, cy + r * sin, z])
+        ends = np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z])
+        fractions = np.empty(starts.shape[0])
+        for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
+            hits = pybullet.rayTestBatch(starts[lo:lo + _MAX_RAYS_PER_CALL],
+                                         ends[lo:lo + _MAX_RAYS_PER_CALL],
+                                         collisionFilterMask=OBSTACLE_GROUP,
+                                         physicsClientId=self.client)
+            # A ray that hits nothing reports fraction 1.0, i.e. the full range.
+            fractions[lo:lo + len(hits)] = [hit[2] for hit in hits]
+        readings = fractions.reshape(len(idx), self.robot.n_sensors) * reach
+        if self.spec.sensor_noise_std > 0:
+            readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape),
+                               0.0, reach)
+        self.sensors[idx] = readings
+
+    def _sync_bodies(self, idx: np.ndarray) -> None:
+        if not self.spec.sync_robot_bodies:
+            return
+        z = self.robot.body_height / 2
+        for i in idx:
+            half = 0.5 * self.heading[i]
+            pybullet.resetBasePositionAndOrientation(
+                self.robot_bodies[i], [self.x[i], self.y[i], z], [0.0, 0.0, math.sin(half), math.cos(half)],
+                physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ episodes
+    def _index(self, idx: Sequence[int] | np.ndarray | None) -> np.ndarray:
+        if idx is None:
+            return np.arange(self.num_robots)
+        return np.asarray(idx, dtype=np.int64).reshape(-1)
+
+    def check_poses(self, poses: np.ndarray, key: str = "start") -> None:
+        """Raise a ConfigError naming the first pose outside the arena or touching an obstacle."""
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+        w, h = self.spec.size
+        free = self.clearance(poses[:, :2])
+        for i, (x, y, _) in enumerate(poses):
+            label = f"{key}[{i}]" if len(poses) > 1 else key
+            if not (0 <= x <= w and 0 <= y <= h):
+                raise ConfigError(f"{label}: pose {poses[i].tolist()} lies outside the arena "
+                                  f"[0, {w}] x [0, {h}]")
+            if free[i] <= 0:
+                raise ConfigError(f"{label}: pose {poses[i].tolist()} puts the robot (radius "
+                                  f"{self.robot.radius} m) inside or touching an obstacle or wall "
+                                  f"(clearance {free[i]:.4f} m)")
+
+    def sample_free_poses(self, count: int, max_rounds: int = 1000) -> np.ndarray:
+        """Uniform random poses with ``start.clearance`` free space, away from the goal."""
+        w, h = self.spec.size
+        margin = self.robot.radius + self.spec.start_clearance
+        out = np.empty((0, 3))
+        for _ in range(max_rounds):
+            need = count - len(out)
+            if need <= 0:
+                break
+            batch = max(2 * need, 16)
+            xy = np.column_stack([self.rng.uniform(margin, w - margin, batch),
+                                  self.rng.uniform(margin, h - margin, batch)])
+            ok = self.clearance(xy) >= self.spec.start_clearance
+            ok &= np.hypot(*(xy - self.goal).T) >= self.spec.start_min_goal_distance
+            heading = self.rng.uniform(-math.pi, math.pi, batch)
+            out = np.vstack([out, np.column_stack([xy, heading])[ok][:need]])
+        if len(out) < count:
+            raise ConfigError(f"layout {self.layout.name}: found only {len(out)} of {count} free start "
+                              f"poses (world.start.clearance={self.spec.start_clearance} m, "
+                              f"world.start.min_goal_distance={self.spec.start_min_goal_distance} m)")
+        return out
+
+    def reset(self, idx: Sequence[int] | np.ndarray | None = None,
+              poses: np.ndarray | Sequence[Sequence[float]] | None = None) -> np.ndarray:
+        """Start new episodes for robots ``idx`` at ``poses`` (x, y, heading) or random free poses."""
+        idx = self._index(idx)
+        if poses is None:
+            poses = self.sample_free_poses(len(idx))
+        else:
+            poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+            if len(poses) != len(idx):
+                raise ConfigError(f"reset: {len(poses)} poses for {len(idx)} robots")
+            self.check_poses(poses)
+        self.x[idx], self.y[idx], self.heading[idx] = poses[:, 0], poses[:, 1], wrap_angle(poses[:, 2])
+        self.steps[idx] = 0
+        self.best_distance[idx] = self.goal_distance(idx)
+        self.steps_since_progress[idx] = 0
+        self.done[idx] = False
+        self.outcome[idx] = 0
+        self._sync_bodies(idx)
+        self._sense(idx)
+        return self.observation(idx)
+
+    def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None
+             ) -> StepResult:
+        """Advance robots ``idx`` by one step of ``dt`` with the given action indices."""
+        idx = self._index(idx)
+        actions = np.asarray(actions, dtype=np.int64).reshape(-1)
+        if actions.shape[0] != idx.shape[0]:
+            raise ValueError(f"step: {actions.shape[0]} actions for {idx.shape[0]} robots")
+        if actions.size and (actions.min() < 0 or actions.max() >= self.robot.n_actions):
+            raise ValueError(f"step: action indices must lie in [0, {self.robot.n_actions}), "
+                             f"got {np.unique(actions).tolist()}")
+        if self.done[idx].any():
+            raise RuntimeError(f"step: robots {idx[self.done[idx]].tolist()} finished their episode; "
+                               f"reset them first")
+        spec = self.spec
+        wheels = self.robot.wheel_speeds[actions]
+        if spec.wheel_noise_std > 0:
+            wheels = wheels + self.rng.normal(0.0, spec.wheel_noise_std, wheels.shape)
+        before = self.goal_distance(idx)
+        x, y, heading = integrate(self.x[idx], self.y[idx], self.heading[idx], wheels[:, 0],
+                                  wheels[:, 1], self.robot.axle_length, spec.dt)
+        self.x[idx], self.y[idx], self.heading[idx] = x, y, heading
+        self.steps[idx] += 1
+        self._sync_bodies(idx)
+        self._sense(idx)
+
+        after = self.goal_distance(idx)
+        collided = self.clearance(np.column_stack([x, y])) <= 0.0
+        reached = (after <= spec.goal_radius) & ~collided  # collision beats goal in the same step
+        improved = after < self.best_distance[idx] - spec.immobile_min_progress
+        self.best_distance[idx] = np.where(improved, after, self.best_distance[idx])
+        self.steps_since_progress[idx] = np.where(improved, 0, self.steps_since_progress[idx] + 1)
+        terminated = collided | reached
+        timeout = ~terminated & (self.steps[idx] >= spec.max_steps)
+        immobile = ~terminated & ~timeout & (self.steps_since_progress[idx] >= spec.immobile_window)
+
+        reward = spec.progress_weight * (before - after) + spec.reward_step
+        if spec.safe_state_bonus:
+            reward += spec.safe_state_bonus * np.all(self.sensors[idx] >= self.robot.sensor_range, axis=1)
+        reward += np.where(reached, spec.reward_goal, 0.0) + np.where(collided, spec.reward_collision, 0.0)
+
+        outcome = np.select([reached, collided, timeout, immobile],
+                            [OUTCOME_ID["goal"], OUTCOME_ID["collision"], OUTCOME_ID["timeout"],
+                             OUTCOME_ID["immobile"]], 0)
+        truncated = timeout | immobile
+        self.done[idx] = terminated | truncated
+        self.outcome[idx] = outcome
+        return StepResult(observation=self.observation(idx), reward=reward, terminated=terminated,
+                          truncated=truncated, outcome=outcome)

@@ -1,0 +1,145 @@
+"""Robot and world constants, read once from the config into plain arrays.
+
+The numbers live in conf/robot/*.yaml and conf/world/*.yaml; this module only converts them
+(actions given as body velocities become wheel speeds) and checks them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from fbcl.errors import ConfigError
+
+OUTCOMES = ("none", "goal", "collision", "timeout", "immobile")
+"""Episode outcome codes, in the order of their integer ids (0 = still running)."""
+OUTCOME_ID = {name: i for i, name in enumerate(OUTCOMES)}
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    radius: float  # m
+    axle_length: float  # m
+    sensor_angles: np.ndarray  # (8,) rad from heading, CCW positive, e-puck order ps0..ps7
+    sensor_range: float  # m
+    sensor_height: float  # m
+    body_height: float  # m
+    action_names: tuple[str, ...]
+    wheel_speeds: np.ndarray  # (n_actions, 2) m/s, [left, right]
+
+    @property
+    def n_sensors(self) -> int:
+        return int(self.sensor_angles.shape[0])
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.action_names)
+
+    def action_index(self, names: Sequence[str], key: str = "actions") -> np.ndarray:
+        """Action names to indices, with an error naming the bad entry and the allowed names."""
+        out = []
+        for i, name in enumerate(names):
+            name_u = str(name).upper()
+            if name_u not in self.action_names:
+                raise ConfigError(f"{key}[{i}]: unknown action {name!r}; allowed: "
+                                  f"{list(self.action_names)}")
+            out.append(self.action_names.index(name_u))
+        return np.asarray(out, dtype=np.int64)
+
+    @classmethod
+    def from_config(cls, cfg: Any) -> "RobotSpec":
+        diameter = float(cfg.diameter)
+        axle = float(cfg.axle_length)
+        for key, value in (("diameter", diameter), ("axle_length", axle),
+                           ("sensor_range", float(cfg.sensor_range))):
+            if not value > 0:
+                raise ConfigError(f"robot.{key}: {value} must be > 0 (metres)")
+        if not cfg.actions:
+            raise ConfigError("robot.actions: the robot needs at least one action")
+        names, speeds = [], []
+        for i, action in enumerate(cfg.actions):
+            where = f"robot.actions[{i}]"
+            body = action.linear is not None or action.angular is not None
+            wheels = action.left_wheel is not None or action.right_wheel is not None
+            if body == wheels:
+                raise ConfigError(f"{where} ({action.name}): give either linear+angular (m/s, rad/s) "
+                                  f"or left_wheel+right_wheel (m/s), not both or neither")
+            if body:
+                v = float(action.linear or 0.0)
+                w = float(action.angular or 0.0)
+                speeds.append((v - w * axle / 2, v + w * axle / 2))
+            else:
+                speeds.append((float(action.left_wheel or 0.0), float(action.right_wheel or 0.0)))
+            names.append(str(action.name).upper())
+        if len(set(names)) != len(names):
+            raise ConfigError(f"robot.actions: duplicate action names in {names}")
+        return cls(radius=diameter / 2, axle_length=axle,
+                   sensor_angles=np.asarray(list(cfg.sensor_angles), dtype=np.float64),
+                   sensor_range=float(cfg.sensor_range), sensor_height=float(cfg.sensor_height),
+                   body_height=float(cfg.body_height), action_names=tuple(names),
+                   wheel_speeds=np.asarray(speeds, dtype=np.float64))
+
+
+@dataclass(frozen=True)
+class WorldSpec:
+    size: tuple[float, float]  # m
+    goal: tuple[float, float]  # m
+    goal_radius: float  # m
+    dt: float  # s
+    max_steps: int
+    wall_thickness: float
+    wall_height: float
+    circle_tolerance: float
+    reward_goal: float
+    reward_collision: float
+    progress_weight: float
+    reward_step: float
+    safe_state_bonus: float
+    immobile_window: int
+    immobile_min_progress: float
+    sensor_noise_std: float
+    wheel_noise_std: float
+    start_clearance: float
+    start_min_goal_distance: float
+    sync_robot_bodies: bool
+
+    @classmethod
+    def from_config(cls, cfg: Any, goal: Sequence[float] | None = None) -> "WorldSpec":
+        size = tuple(float(v) for v in cfg.size)
+        goal_xy = tuple(float(v) for v in (goal if goal is not None else cfg.goal))
+        checks = [("world.size", size, all(s > 0 for s in size) and len(size) == 2),
+                  ("world.goal_radius", cfg.goal_radius, cfg.goal_radius > 0),
+                  ("world.dt", cfg.dt, cfg.dt > 0),
+                  ("world.max_steps", cfg.max_steps, cfg.max_steps >= 1),
+                  ("world.immobile.window", cfg.immobile.window, cfg.immobile.window >= 1),
+                  ("world.immobile.min_progress", cfg.immobile.min_progress,
+                   cfg.immobile.min_progress >= 0),
+                  ("world.noise.sensor_std", cfg.noise.sensor_std, cfg.noise.sensor_std >= 0),
+                  ("world.noise.wheel_std", cfg.noise.wheel_std, cfg.noise.wheel_std >= 0)]
+        for key, value, ok in checks:
+            if not ok:
+                raise ConfigError(f"{key}: {value} is out of range (must be positive; noise and "
+                                  f"min_progress may be 0)")
+        if not (0 < goal_xy[0] < size[0] and 0 < goal_xy[1] < size[1]):
+            raise ConfigError(f"goal: {list(goal_xy)} lies outside the arena [0, {size[0]}] x [0, {size[1]}]")
+        return cls(size=size, goal=goal_xy, goal_radius=float(cfg.goal_radius), dt=float(cfg.dt),
+                   max_steps=int(cfg.max_steps), wall_thickness=float(cfg.wall_thickness),
+                   wall_height=float(cfg.wall_height), circle_tolerance=float(cfg.circle_tolerance),
+                   reward_goal=float(cfg.reward.goal), reward_collision=float(cfg.reward.collision),
+                   progress_weight=float(cfg.reward.progress_weight),
+                   reward_step=float(cfg.reward.step),
+                   safe_state_bonus=float(cfg.reward.safe_state_bonus),
+                   immobile_window=int(cfg.immobile.window),
+                   immobile_min_progress=float(cfg.immobile.min_progress),
+                   sensor_noise_std=float(cfg.noise.sensor_std),
+                   wheel_noise_std=float(cfg.noise.wheel_std),
+                   start_clearance=float(cfg.start.clearance),
+                   start_min_goal_distance=float(cfg.start.min_goal_distance),
+                   sync_robot_bodies=bool(cfg.sync_robot_bodies))
+
+    @property
+    def max_goal_distance(self) -> float:
+        return math.hypot(*self.size)

@@ -6,6 +6,7 @@ defaults:
   - world: arena
   - obstacles: t1
   - validation: paper
+  - mutation: paper
   - _self_
 
 seed: 0                # run seed (training, exploration, random starts); layouts keep their own

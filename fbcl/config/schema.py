@@ -8,6 +8,7 @@ from typing import Any, Optional
 from hydra.core.config_store import ConfigStore
 
 from fbcl.config.commands import BenchConfig, RolloutConfig
+from fbcl.config.mutation import MutationConfig
 from fbcl.config.obstacles import ObstaclesConfig
 from fbcl.config.robot import RobotConfig
 from fbcl.config.validation import ValidationConfig
@@ -26,6 +27,7 @@ class FbclConfig:
     obstacles: ObstaclesConfig = field(default_factory=ObstaclesConfig)
     rollout: RolloutConfig = field(default_factory=RolloutConfig)
     bench: BenchConfig = field(default_factory=BenchConfig)
+    mutation: MutationConfig = field(default_factory=MutationConfig)
     validation: ValidationConfig = field(default_factory=ValidationConfig)
     agent: Any = None
     curriculum: Any = None

@@ -1,8 +1,10 @@
 """A PyBullet world holding one obstacle layout and N kinematic e-puck robots.
 
-Robots never see or touch each other: their bodies sit in their own collision group with an empty
-collision mask (Bullet filters pairs with AND), and the IR rays are cast with a mask that admits
-only the obstacle group, so one ``rayTestBatch`` call senses the whole batch. Bullet answers only
+Robots never see or touch each other: their bodies sit in their own collision group whose mask
+admits only the obstacle group, while obstacles admit only their own group (Bullet filters pairs
+with AND, so no pair involving a robot ever collides), and the IR rays are cast with a mask that
+admits only the obstacle group, so one ``rayTestBatch`` call senses the whole batch and no ray
+sees a robot body. Bullet answers only
 the rays (against triangle-mesh prisms, which it intersects exactly); collisions are decided by the
 exact analytic clearances of :mod:`fbcl.world.geometry`, so no collision margin leaks in.
 """
@@ -23,8 +25,11 @@ from fbcl.world.kinematics import integrate, wrap_angle
 from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
 
 OBSTACLE_GROUP = 0b01  # walls and obstacles: what the IR rays can hit
-ROBOT_GROUP = 0b10  # robot bodies: invisible to rays, colliding with nothing
+ROBOT_GROUP = 0b10  # robot bodies: excluded from the rays' mask, colliding with nothing
 _MAX_RAYS_PER_CALL = 16384  # pybullet's rayTestBatch limit; larger batches are split
+# Contact is clearance <= this: exact geometry up to floating-point rounding of the pose (1 nm),
+# far inside the 0.1 mm the collision test promises.
+CONTACT_TOLERANCE = 1e-9  # m
 
 
 @dataclass
@@ -143,7 +148,8 @@ class World:
             body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
                                             basePosition=[0.0, 0.0, self.robot.body_height / 2],
                                             physicsClientId=self.client)
-            pybullet.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, 0, physicsClientId=self.client)
+            pybullet.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, OBSTACLE_GROUP,
+                                                 physicsClientId=self.client)
             self.robot_bodies.append(body)
 
     def close(self) -> None:
@@ -226,7 +232,7 @@ class World:
             if not (0 <= x <= w and 0 <= y <= h):
                 raise ConfigError(f"{label}: pose {poses[i].tolist()} lies outside the arena "
                                   f"[0, {w}] x [0, {h}]")
-            if free[i] <= 0:
+            if free[i] <= CONTACT_TOLERANCE:
                 raise ConfigError(f"{label}: pose {poses[i].tolist()} puts the robot (radius "
                                   f"{self.robot.radius} m) inside or touching an obstacle or wall "
                                   f"(clearance {free[i]:.4f} m)")
@@ -300,7 +306,7 @@ class World:
         self._sense(idx)
 
         after = self.goal_distance(idx)
-        collided = self.clearance(np.column_stack([x, y])) <= 0.0
+        collided = self.clearance(np.column_stack([x, y])) <= CONTACT_TOLERANCE
         reached = (after <= spec.goal_radius) & ~collided  # collision beats goal in the same step
         improved = after < self.best_distance[idx] - spec.immobile_min_progress
         self.best_distance[idx] = np.where(improved, after, self.best_distance[idx])

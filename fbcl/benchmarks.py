@@ -1,0 +1,89 @@
+"""Speed measurements behind ``fbcl bench``: figures, never pass/fail (targets live in docs)."""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+import torch
+from omegaconf import DictConfig
+
+from fbcl.commands.common import specs_from_config
+from fbcl.envs import EpuckEnv
+from fbcl.layouts.model import Layout
+from fbcl.world.arena import OBSTACLE_GROUP, World
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class EnvBenchRow:
+    robots: int
+    robot_steps_per_s: float  # random actions through the TorchRL env, partial resets included
+    floor_robot_steps_per_s: float  # the same rays and collision queries alone, same poses
+    env_step_ms: float
+    floor_step_ms: float
+
+    def to_dict(self) -> dict:
+        return {"robots": self.robots, "robot_steps_per_s": self.robot_steps_per_s,
+                "floor_robot_steps_per_s": self.floor_robot_steps_per_s,
+                "env_step_ms": self.env_step_ms, "floor_step_ms": self.floor_step_ms}
+
+
+def _ray_batch(world: World, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r, reach = world.robot.radius, world.robot.sensor_range
+    angles = poses[:, 2:3] + world.robot.sensor_angles[None, :]
+    cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
+    cx = np.repeat(poses[:, 0], world.robot.n_sensors)
+    cy = np.repeat(poses[:, 1], world.robot.n_sensors)
+    z = np.full(cx.shape, world.robot.sensor_height)
+    return (np.column_stack([cx + r * cos, cy + r * sin, z]),
+            np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]))
+
+
+def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: int,
+              repeats: int, seed: int = 0) -> EnvBenchRow:
+    """Best-of-``repeats`` robot-steps/s of the env and of its physics floor for one batch size."""
+    robot, spec = specs_from_config(cfg, layout)
+    world = World(robot, spec, layout, robots, seed=seed)
+    env = EpuckEnv(world)
+    generator = torch.Generator().manual_seed(seed)
+    try:
+        td = env.reset()
+        for _ in range(warmup):
+            td["action"] = torch.randint(0, robot.n_actions, (robots,), generator=generator)
+            _, td = env.step_and_maybe_reset(td)
+        best_env, poses_log = float("inf"), []
+        for rep in range(repeats):
+            poses = []
+            start = time.perf_counter()
+            for _ in range(steps):
+                td["action"] = torch.randint(0, robot.n_actions, (robots,), generator=generator)
+                _, td = env.step_and_maybe_reset(td)
+                if rep == 0:
+                    poses.append(np.column_stack([world.x, world.y, world.heading]))
+            best_env = min(best_env, time.perf_counter() - start)
+            if rep == 0:
+                poses_log = poses
+        # The floor replays the recorded poses: one rayTestBatch and the exact clearance per step.
+        batches = [_ray_batch(world, p) for p in poses_log]
+        best_floor = float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for (ray_from, ray_to), p in zip(batches, poses_log):
+                pybullet.rayTestBatch(ray_from, ray_to, collisionFilterMask=OBSTACLE_GROUP,
+                                      physicsClientId=world.client)
+                world.clearance(p[:, :2])
+            best_floor = min(best_floor, time.perf_counter() - start)
+    finally:
+        env.close()
+    row = EnvBenchRow(robots=robots, robot_steps_per_s=robots * steps / best_env,
+                      floor_robot_steps_per_s=robots * steps / best_floor,
+                      env_step_ms=1e3 * best_env / steps, floor_step_ms=1e3 * best_floor / steps)
+    log.info("bench env: %d robots: %.0f robot-steps/s (floor %.0f, %.0f%%)", robots,
+             row.robot_steps_per_s, row.floor_robot_steps_per_s,
+             100 * row.robot_steps_per_s / row.floor_robot_steps_per_s)
+    return row

@@ -1,0 +1,54 @@
+"""``fbcl bench <what>``: speed figures printed as a table and written as JSON with ``out=``."""
+
+from __future__ import annotations
+
+import platform
+from typing import Any
+
+import torch
+from omegaconf import DictConfig
+
+from fbcl.commands.common import format_table, output_path, show, write_json
+from fbcl.errors import ConfigError
+
+SUMMARY = "speed benchmarks (figures, not pass/fail)"
+VERBS = {"env": "random-action robot-steps/s for bench.robots, vs. the rays+collision floor"}
+
+
+def machine() -> dict[str, Any]:
+    import os
+
+    return {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+            "python": platform.python_version(), "torch": torch.__version__,
+            "torch_threads": torch.get_num_threads()}
+
+
+def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
+    out = output_path(cfg, (".json",))
+    if verb != "env":
+        raise ConfigError(f"bench: unknown verb {verb!r}; allowed: {list(VERBS)}")
+    robots = [int(n) for n in cfg.bench.robots]
+    if not robots or min(robots) < 1:
+        raise ConfigError(f"bench.robots: {robots} must be a non-empty list of integers >= 1")
+    for key in ("steps", "repeats"):
+        if int(cfg.bench[key]) < 1:
+            raise ConfigError(f"bench.{key}: {cfg.bench[key]} must be >= 1")
+    from fbcl.benchmarks import bench_env
+    from fbcl.layouts.suite import resolve_layout_ref
+
+    torch.set_num_threads(int(cfg.torch_threads))
+    layout = resolve_layout_ref(str(cfg.bench.obstacles))
+    rows = [bench_env(cfg, layout, n, int(cfg.bench.steps), int(cfg.bench.warmup),
+                      int(cfg.bench.repeats), seed=int(cfg.seed)) for n in robots]
+    base = rows[0].robot_steps_per_s / rows[0].robots if rows[0].robots == 1 else None
+    table = [(r.robots, round(r.robot_steps_per_s), round(r.floor_robot_steps_per_s),
+              r.robot_steps_per_s / r.floor_robot_steps_per_s,
+              None if base is None else r.robot_steps_per_s / base, r.env_step_ms)
+             for r in rows]
+    show(f"fbcl bench env: layout {layout.name} ({len(layout.obstacles)} obstacles), "
+         f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}")
+    show(format_table(table, ["robots", "robot_steps/s", "floor/s", "of_floor", "x_vs_N=1", "step_ms"]))
+    payload = {"layout": layout.name, "machine": machine(), "results": [r.to_dict() for r in rows]}
+    if out is not None:
+        write_json(out, payload)
+    return payload

@@ -1,0 +1,39 @@
+"""Schema of conf/policy/*.yaml: which controller drives the robots in ``fbcl validate`` / ``rollout``.
+
+One dataclass serves every kind so that ``policy=apf`` and ``policy=checkpoint`` compose into the
+same typed node; the fields a kind does not use stay at their defaults (``apf`` stays null unless
+kind is apf). Values are checked in :func:`fbcl.agents.policy.policy_from_config`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+POLICY_KINDS = ("apf", "checkpoint", "random")
+
+
+@dataclass
+class ApfConfig:
+    """The artificial potential field baseline (fbcl.agents.apf); forces are in units of the
+    attraction, which has magnitude ``attractive_gain`` everywhere (a conic potential)."""
+
+    attractive_gain: float = 1.0  # dimensionless, magnitude of the pull toward the goal
+    # Khatib's repulsion per sensor that sees something: η (1/ρ − 1/ρ0) / ρ², ρ = reading (m).
+    repulsive_gain: float = 1.0e-6  # η, m³ (1e-6: equals the attraction at ρ ≈ 9 mm, ρ0 = 4 cm)
+    influence_distance: float = 0.04  # ρ0, m: readings at or beyond this push nothing
+    min_distance: float = 0.002  # m, readings are floored here so the force stays finite at contact
+    turn_in_place: float = 0.8  # rad: |desired heading| at or above this turns on the spot (TL/TR)
+    turn_arc: float = 0.25  # rad: |desired heading| at or above this (and below turn_in_place) arcs
+    slow_distance: float = 0.025  # m: a front sensor (|angle| < π/2) reading below this slows FF to SF
+    slow_goal_distance: float = 0.0  # m: within this goal distance drive slowly (0 = never)
+
+
+@dataclass
+class PolicyConfig:
+    kind: str = "apf"  # one of POLICY_KINDS: apf | checkpoint | random
+    name: Optional[str] = None  # label in results and tables; default: the policy's own name
+    path: Optional[str] = None  # kind=checkpoint: a checkpoint file or runs:/RUN_ID/PATH
+    device: Optional[str] = None  # kind=checkpoint: torch device; default the top-level `device`
+    seed: Optional[int] = None  # kind=random: action seed; default the run `seed`
+    apf: Optional[ApfConfig] = None  # kind=apf: controller parameters (conf/policy/apf.yaml)

@@ -1,0 +1,95 @@
+"""A TorchRL environment over the batched PyBullet world: N robots as a batch of size [N].
+
+The env emits SI units ([d m, θ rad, ps0..ps7 m]); normalization belongs to the agent. Partial
+resets arrive through ``_reset`` (TorchRL's collectors send it for the robots whose episode ended).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import CatFrames, EnvBase, TransformedEnv
+
+from fbcl.world.arena import World
+
+OBSERVATION_KEY = "observation"
+STACK_KEY = "observation_stack"  # the policy's input: three consecutive observations
+OUTCOME_KEY = "outcome"  # int code per robot, see fbcl.world.robot.OUTCOMES (0 = running)
+FRAMES = 3
+
+
+class EpuckEnv(EnvBase):
+    """N e-puck robots in one world, batch_size=[N]; the learner never touches PyBullet."""
+
+    batch_locked = True
+
+    def __init__(self, world: World, device: str | torch.device = "cpu") -> None:
+        super().__init__(device=device, batch_size=torch.Size([world.num_robots]))
+        self.world = world
+        n = world.num_robots
+        robot = world.robot
+        n_obs = 2 + robot.n_sensors
+        low = torch.tensor([0.0, -math.pi] + [0.0] * robot.n_sensors)
+        high = torch.tensor([world.spec.max_goal_distance, math.pi] + [robot.sensor_range] * robot.n_sensors)
+        self.observation_spec = Composite(
+            {OBSERVATION_KEY: Bounded(low=low.expand(n, n_obs), high=high.expand(n, n_obs),
+                                      shape=(n, n_obs), dtype=torch.float32, device=self.device),
+             OUTCOME_KEY: Unbounded(shape=(n, 1), dtype=torch.int64, device=self.device)},
+            shape=(n,), device=self.device)
+        self.action_spec = Categorical(n=robot.n_actions, shape=(n,), dtype=torch.int64, device=self.device)
+        self.reward_spec = Unbounded(shape=(n, 1), dtype=torch.float32, device=self.device)
+        self.done_spec = Composite(
+            {key: Categorical(n=2, shape=(n, 1), dtype=torch.bool, device=self.device)
+             for key in ("done", "terminated", "truncated")},
+            shape=(n,), device=self.device)
+
+    def _obs(self, array: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(array, dtype=torch.float32, device=self.device)
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        n = self.world.num_robots
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(n).cpu().numpy()
+        idx = np.arange(n) if mask is None else np.flatnonzero(mask)
+        if idx.size:
+            self.world.reset(idx)
+        false = torch.zeros(n, 1, dtype=torch.bool, device=self.device)
+        return TensorDict(
+            {OBSERVATION_KEY: self._obs(self.world.observation()),
+             OUTCOME_KEY: torch.zeros(n, 1, dtype=torch.int64, device=self.device),
+             "done": false, "terminated": false.clone(), "truncated": false.clone()},
+            batch_size=self.batch_size, device=self.device)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get("action").reshape(-1).cpu().numpy()
+        result = self.world.step(action)
+        terminated = torch.as_tensor(result.terminated, device=self.device).unsqueeze(-1)
+        truncated = torch.as_tensor(result.truncated, device=self.device).unsqueeze(-1)
+        return TensorDict(
+            {OBSERVATION_KEY: self._obs(result.observation),
+             OUTCOME_KEY: torch.as_tensor(result.outcome, device=self.device).unsqueeze(-1),
+             "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
+             "done": terminated | truncated, "terminated": terminated, "truncated": truncated},
+            batch_size=self.batch_size, device=self.device)
+
+    def _set_seed(self, seed: int | None) -> None:
+        self.world.seed(seed)
+
+    def close(self, *, raise_if_closed: bool = True) -> None:  # noqa: D401 - TorchRL signature
+        self.world.close()
+        super().close(raise_if_closed=raise_if_closed)
+
+
+def stacked_env(world: World, device: str | torch.device = "cpu") -> TransformedEnv:
+    """The env the policy sees: the base env plus a 3-frame stack ([s_{t-2}, s_{t-1}, s_t], 30 values).
+
+    At a reset the stack is padded with copies of the first observation (CatFrames' "same" padding);
+    fbcl.agents.policy.FrameStack does the same for validation, so both feed the network alike.
+    """
+    return TransformedEnv(EpuckEnv(world, device=device),
+                          CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]))

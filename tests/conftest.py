@@ -1,0 +1,58 @@
+"""Shared fixtures: configs composed exactly as the commands compose them, and small worlds."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from fbcl.config.loader import load_config
+from fbcl.layouts.model import Layout, layout_from_dict
+from fbcl.world import RobotSpec, World, WorldSpec
+
+REPO = Path(__file__).resolve().parents[1]
+FBCL = str(Path(sys.executable).with_name("fbcl"))
+
+
+@pytest.fixture(scope="session")
+def base_cfg():
+    return load_config([])
+
+
+@pytest.fixture(scope="session")
+def robot(base_cfg) -> RobotSpec:
+    return RobotSpec.from_config(base_cfg.robot)
+
+
+@pytest.fixture(scope="session")
+def world_spec(base_cfg) -> WorldSpec:
+    return WorldSpec.from_config(base_cfg.world)
+
+
+def make_layout(*obstacles: dict, name: str = "TEST", **extra) -> Layout:
+    return layout_from_dict({"name": name, "obstacles": list(obstacles), **extra})
+
+
+@pytest.fixture
+def world_factory(robot, world_spec):
+    """Build worlds and close them after the test."""
+    made: list[World] = []
+
+    def factory(*obstacles: dict, num_robots: int = 1, spec: WorldSpec | None = None,
+                seed: int = 0, layout: Layout | None = None, **layout_extra) -> World:
+        layout = layout if layout is not None else make_layout(*obstacles, **layout_extra)
+        world = World(robot, spec or world_spec, layout, num_robots, seed=seed)
+        made.append(world)
+        return world
+
+    yield factory
+    for world in made:
+        world.close()
+
+
+def cli_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.pop("MLFLOW_TRACKING_URI", None)
+    return env

@@ -7,6 +7,11 @@ defaults:
   - obstacles: t1
   - validation: paper
   - mutation: paper
+  - agent: dqn
+  - curriculum: feedback
+  - policy: apf
+  - logger: mlflow
+  - experiment: null
   - _self_
 
 seed: 0                # run seed (training, exploration, random starts); layouts keep their own

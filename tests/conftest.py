@@ -52,7 +52,15 @@ def world_factory(robot, world_spec):
         world.close()
 
 
-def cli_env() -> dict[str, str]:
+@pytest.fixture
+def fbcl_cli():
+    """Run the installed ``fbcl`` console script; MLflow's env var is cleared so nothing leaks."""
+    import subprocess
+
     env = dict(os.environ)
     env.pop("MLFLOW_TRACKING_URI", None)
-    return env
+
+    def run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+        return subprocess.run([FBCL, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
+
+    return run

@@ -154,8 +154,8 @@ def test_sensors_see_walls(world_factory):
     assert world.sensors[0, 7] == pytest.approx(expected, abs=1e-6)
 
 
-def test_rays_ignore_own_body_and_other_robots(world_factory):
-    world = world_factory(num_robots=3)
+def test_rays_ignore_own_body_and_other_robots(world_factory, world_spec):
+    world = world_factory(num_robots=3, spec=dataclasses.replace(world_spec, sync_robot_bodies=True))
     # Robot 1 sits 1 cm in front of robot 0's ps0/ps7 sensors, robot 2 right behind robot 0.
     world.reset(poses=[[1.0, 0.5, 0.0], [1.0 + 2 * R_ROBOT + 0.01, 0.5, 0.0], [1.0 - 2 * R_ROBOT - 0.005, 0.5, 0.0]])
     assert world.robot_bodies and world.spec.sync_robot_bodies
@@ -164,11 +164,11 @@ def test_rays_ignore_own_body_and_other_robots(world_factory):
     assert np.all(world.sensors == pytest.approx(0.04))
 
 
-def test_ray_batch_without_mask_would_see_other_robots(world_factory):
+def test_ray_batch_without_mask_would_see_other_robots(world_factory, world_spec):
     """Control for the test above: the robot bodies really are in Bullet where the rays pass."""
     import pybullet
 
-    world = world_factory(num_robots=2)
+    world = world_factory(num_robots=2, spec=dataclasses.replace(world_spec, sync_robot_bodies=True))
     world.reset(poses=[[1.0, 0.5, 0.0], [1.0 + 2 * R_ROBOT + 0.01, 0.5, 0.0]])
     origin, u, _ = _ray((1.0, 0.5, 0.0), 0)
     end = origin + 0.04 * u

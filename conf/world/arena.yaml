@@ -26,4 +26,7 @@ noise:
 start:
   clearance: 0.02         # m, free space around a random start pose
   min_goal_distance: 0.3  # m, random training starts keep this far from the goal
-sync_robot_bodies: true   # move the robots' Bullet bodies with them (for inspection/GUI)
+# Give the robots Bullet bodies that follow them (for inspection with a GUI or debug tools).
+# Off by default: rays ignore them anyway (collision masks) but pay for passing near them
+# (3200 rays among 400 robot bodies: 28 ms a batch instead of 1.8 ms).
+sync_robot_bodies: false

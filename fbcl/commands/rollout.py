@@ -1,18 +1,34 @@
-"""``fbcl rollout``: drive robots from given starts by a scripted list of actions or by a policy."""
+"""``fbcl rollout``: drive robots from given starts by a scripted list of actions or by a policy.
+
+    fbcl rollout 'rollout.start=[0.5,1.0,0.0]' 'rollout.actions=[FF,FF,TL]' out=steps.json
+    fbcl rollout policy=apf obstacles=v3 'rollout.start=[[0.1,0.1,0.0],[1.9,1.9,3.14]]' out=paths.png
+    fbcl rollout policy=checkpoint policy.path=final.pt 'rollout.start=[0.2,1.0,0.0]' out=run.json
+
+Scripted when ``rollout.actions`` is set (each action played once, in order, by every robot; a
+robot whose episode ends stops), else driven by the configured ``policy`` until every episode ends
+(goal, collision, timeout after ``rollout.max_steps`` or ``world.max_steps``, immobile). ``out`` is
+a JSON file ``{"layout", "steps": [{"x", "y", "heading", "sensors": [8], "reward", "done",
+"reason"}], ...}`` (step 0 is the start state; ``reason`` null or goal/collision/timeout/
+immobile; with several starts, ``robots`` holds each one's steps) or a PNG of the trajectories over
+the layout.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.commands.common import format_table, make_world, output_path, show, write_json
+from fbcl.commands.common import format_table, make_world, output_path, show, specs_from_config, write_json
 from fbcl.errors import ConfigError
+from fbcl.world.arena import World
 from fbcl.world.robot import OUTCOMES, RobotSpec
 
-SUMMARY = "drive robots by scripted actions (rollout.actions) or a policy; JSON or PNG out"
+SUMMARY = "drive robots by scripted actions (rollout.actions) or a policy (policy=apf|checkpoint); JSON or PNG out"
 log = logging.getLogger(__name__)
 
 
@@ -39,14 +55,13 @@ def _step_record(world, i: int, reward: float, done: bool, outcome: int) -> dict
             "done": bool(done), "reason": None if outcome == 0 else OUTCOMES[outcome]}
 
 
-def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
-    out = output_path(cfg, (".json",))
-    robot = RobotSpec.from_config(cfg.robot)
-    if cfg.rollout.actions is None:
-        raise ConfigError("rollout.actions: give the scripted actions, e.g. 'rollout.actions=[FF,FF,TL]' "
-                          f"(allowed: {list(robot.action_names)})")
+def _outputs(cfg: DictConfig) -> Path | None:
+    return output_path(cfg, (".json", ".png"))
+
+
+def _scripted(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
+              ) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
     actions = robot.action_index(list(cfg.rollout.actions), key="rollout.actions")
-    starts = _starts(cfg)
     with make_world(cfg, num_robots=len(starts)) as world:
         world.check_poses(starts, key="rollout.start")
         world.reset(poses=starts)
@@ -60,14 +75,81 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
             for k, i in enumerate(active):
                 trajectories[i].append(_step_record(world, i, result.reward[k], done[k], result.outcome[k]))
             active = active[~done]
-        layout_name = world.layout.name
-    payload: dict[str, Any] = {"layout": layout_name, "actions": [robot.action_names[a] for a in actions],
-                               "steps": trajectories[0]}
+        payload: dict[str, Any] = {"layout": world.layout.name,
+                                   "actions": [robot.action_names[a] for a in actions],
+                                   "steps": trajectories[0]}
+    return payload, trajectories, world
+
+
+def _policy_driven(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
+                   ) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
+    from fbcl.agents.policy import FrameStack, check_policy_config, policy_config, policy_frames, policy_from_config
+    from fbcl.layouts.resolve import arena_params, layout_from_config
+
+    check_policy_config(policy_config(cfg))  # before the layout or a checkpoint loads
+    limit = cfg.rollout.max_steps
+    if limit is not None and (isinstance(limit, bool) or int(limit) < 1):
+        raise ConfigError(f"rollout.max_steps: {limit!r} must be an integer >= 1 (steps) or null")
+    layout = layout_from_config(cfg.obstacles, **arena_params(cfg))
+    _, spec = specs_from_config(cfg, layout)
+    if limit is not None:
+        spec = dataclasses.replace(spec, max_steps=int(limit))  # the episodes' timeout
+    policy = policy_from_config(cfg, robot)
+    n = len(starts)
+    with World(robot, spec, layout, n, seed=cfg.seed) as world:
+        world.check_poses(starts, key="rollout.start")
+        obs = world.reset(poses=starts)
+        stack = FrameStack(n, obs.shape[1], policy_frames(policy))
+        stack.reset(np.arange(n), obs)
+        trajectories = [[{**_step_record(world, i, 0.0, False, 0), "action": None}] for i in range(n)]
+        active = np.arange(n)
+        while active.size:
+            actions = np.asarray(policy.act(stack.get(active)), dtype=np.int64)
+            result = world.step(actions, active)
+            done = result.terminated | result.truncated
+            for k, i in enumerate(active):  # a handful of robots: per-robot records are fine here
+                trajectories[i].append({**_step_record(world, i, result.reward[k], done[k], result.outcome[k]),
+                                        "action": robot.action_names[actions[k]]})
+            active, keep = active[~done], ~done
+            stack.push(active, result.observation[keep])
+        payload = {"layout": world.layout.name, "policy": policy.name, "steps": trajectories[0]}
+    return payload, trajectories, world
+
+
+def _figure(path: Path, world: World, starts: np.ndarray, trajectories: list[list[dict[str, Any]]],
+            title: str) -> Path:
+    from fbcl.evaluation.figures import rollout_figure
+
+    paths = [np.array([[s["x"], s["y"]] for s in steps]) for steps in trajectories]
+    reasons = [steps[-1]["reason"] for steps in trajectories]
+    return rollout_figure(world.layout, starts, paths, reasons, path, size=world.spec.size,
+                          goal=tuple(world.goal), goal_radius=world.spec.goal_radius, title=title)
+
+
+def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
+    out = _outputs(cfg)
+    robot = RobotSpec.from_config(cfg.robot)
+    scripted = cfg.rollout.actions is not None
+    if not scripted and cfg.get("policy") is None:
+        raise ConfigError("rollout.actions: give the scripted actions, e.g. 'rollout.actions=[FF,FF,TL]' "
+                          f"(allowed: {list(robot.action_names)}), or drive by a policy (policy=apf)")
+    starts = _starts(cfg)
+    payload, trajectories, world = (_scripted if scripted else _policy_driven)(cfg, robot, starts)
     if len(starts) > 1:
         payload["robots"] = [{"start": s.tolist(), "steps": t} for s, t in zip(starts, trajectories)]
-    rows = [(k, s["x"], s["y"], s["heading"], min(s["sensors"]), s["reward"], s["reason"])
-            for k, s in enumerate(trajectories[0])]
-    show(format_table(rows, ["step", "x", "y", "heading", "min_sensor", "reward", "reason"]))
-    if out is not None:
+    if scripted:
+        rows = [(k, s["x"], s["y"], s["heading"], min(s["sensors"]), s["reward"], s["reason"])
+                for k, s in enumerate(trajectories[0])]
+        show(format_table(rows, ["step", "x", "y", "heading", "min_sensor", "reward", "reason"]))
+    else:
+        rows = [(i, *np.round(s, 3).tolist(), len(t) - 1, t[-1]["x"], t[-1]["y"], t[-1]["reason"],
+                 sum(step["reward"] for step in t)) for i, (s, t) in enumerate(zip(starts, trajectories))]
+        show(f"policy {payload['policy']} in {payload['layout']}")
+        show(format_table(rows, ["robot", "x0", "y0", "heading0", "steps", "x", "y", "reason", "return"]))
+    if out is not None and out.suffix.lower() == ".json":
         write_json(out, payload)
+    elif out is not None:
+        label = payload.get("policy") or "scripted"
+        _figure(out, world, starts, trajectories, f"{payload['layout']}: {label}")
+        show(f"wrote {out}")
     return payload

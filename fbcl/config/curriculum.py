@@ -35,7 +35,9 @@ class CurriculumConfig:
     # N_train: most training layouts a run may use, the first one included, retrains not counted
     # (paper Table 3: 4). A new layout that would be number n_train + 1 ends the run ("budget").
     n_train: int = 8
-    max_rounds: Optional[int] = None  # rounds (train, then validate) at most; null = unlimited
+    # rounds (train, then validate) at most; null = unlimited (a run that keeps retraining never
+    # ends, hence a finite default, as in conf/curriculum/*.yaml)
+    max_rounds: Optional[int] = 50
     max_frames: Optional[int] = None  # env frames (one robot's control step) over the run; null = unlimited
     max_wall_s: Optional[float] = None  # s, wall time over the run incl. validation and resumed parts; null = unlimited
     initial: str = "t1"  # feedback: the first training layout T1 (conf/obstacles/ name or file)
@@ -105,7 +107,7 @@ def _str_list(value: Any, key: str) -> list[str]:
 def to_curriculum_config(cfg: Any) -> CurriculumConfig:
     """A plain CurriculumConfig from a DictConfig, mapping or dataclass (no value checks here)."""
     if isinstance(cfg, CurriculumConfig):
-        return dataclasses.replace(cfg, layouts=list(cfg.layouts))
+        return dataclasses.replace(cfg, layouts=_str_list(cfg.layouts, "curriculum.layouts"))
     if cfg is None:
         raise ConfigError("curriculum: no curriculum config; pick one with curriculum=feedback|fixed|single")
     if isinstance(cfg, Mapping):
@@ -124,7 +126,8 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     ``validation_env_names``: the suite in order (``validation.envs``). ``known_layouts``: names
     (any case) and paths of layouts that exist, e.g. the stems of conf/obstacles/*.yaml; when given,
     every layout the curriculum names (``initial`` for feedback, ``layouts`` for fixed/single) must
-    be among them, or be a layout file path that exists on disk. Raises ConfigError naming the key, the value and what is allowed.
+    be among them, or be a layout file path that exists on disk. Raises ConfigError naming the key,
+    the value and what is allowed.
     """
     cfg = to_curriculum_config(cfg_curriculum)
 
@@ -163,7 +166,9 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
         raise ConfigError(f"curriculum.layouts: kind=single trains in one layout, got {cfg.layouts}; "
                           f"give [] (the run's obstacles) or [NAME]")
 
-    names = _str_list(None if validation_env_names is None else list(validation_env_names), "validation.envs")
+    if validation_env_names is not None and not isinstance(validation_env_names, (str, bytes, Sequence)):
+        validation_env_names = list(validation_env_names)  # a generator or set view
+    names = _str_list(validation_env_names, "validation.envs")
     if not names:
         raise ConfigError("validation.envs: the validation suite is empty; the curriculum needs at "
                           "least one validation layout, e.g. validation=paper")

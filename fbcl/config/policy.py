@@ -20,13 +20,19 @@ class ApfConfig:
 
     attractive_gain: float = 1.0  # dimensionless, magnitude of the pull toward the goal
     # Khatib's repulsion per sensor that sees something: η (1/ρ − 1/ρ0) / ρ², ρ = reading (m).
-    repulsive_gain: float = 1.0e-6  # η, m³ (1e-6: equals the attraction at ρ ≈ 9 mm, ρ0 = 4 cm)
+    repulsive_gain: float = 1.0e-5  # η, m³ (1e-5: equals the attraction at ρ ≈ 18 mm, ρ0 = 4 cm)
     influence_distance: float = 0.04  # ρ0, m: readings at or beyond this push nothing
     min_distance: float = 0.002  # m, readings are floored here so the force stays finite at contact
-    turn_in_place: float = 0.8  # rad: |desired heading| at or above this turns on the spot (TL/TR)
-    turn_arc: float = 0.25  # rad: |desired heading| at or above this (and below turn_in_place) arcs
-    slow_distance: float = 0.025  # m: a front sensor (|angle| < π/2) reading below this slows FF to SF
-    slow_goal_distance: float = 0.0  # m: within this goal distance drive slowly (0 = never)
+    turn_in_place: float = 1.3  # rad: |desired heading| at or above this turns on the spot (TL/TR)
+    turn_arc: float = 0.15  # rad: |desired heading| at or above this (and below turn_in_place) arcs
+    # m: a front or side sensor (|angle| ≤ π/2) reading below this drives SF instead of FF; at the
+    # sensor range (0.04) anything seen slows the robot: FF covers 16 mm a step, and a corner
+    # between two rays can be far closer than either ray reads.
+    slow_distance: float = 0.04
+    sensor_memory: int = 3  # states: each reading is its minimum over this many newest states
+    # Keep spinning the way the last step spun (read from the frame stack) while a spin is still
+    # wanted; off, the discrete rays flip the desired heading every step and the robot dithers.
+    keep_turning: bool = True
 
 
 @dataclass

@@ -7,10 +7,14 @@ from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from fbcl.config.agent import AgentConfig
 from fbcl.config.commands import BenchConfig, RolloutConfig
+from fbcl.config.curriculum import CurriculumConfig
 from fbcl.config.mutation import MutationConfig
 from fbcl.config.obstacles import ObstaclesConfig
+from fbcl.config.policy import PolicyConfig
 from fbcl.config.robot import RobotConfig
+from fbcl.config.tracking import LoggerConfig
 from fbcl.config.validation import ValidationConfig
 from fbcl.config.world import WorldConfig
 
@@ -29,10 +33,10 @@ class FbclConfig:
     bench: BenchConfig = field(default_factory=BenchConfig)
     mutation: MutationConfig = field(default_factory=MutationConfig)
     validation: ValidationConfig = field(default_factory=ValidationConfig)
-    agent: Any = None
-    curriculum: Any = None
-    logger: Any = None
-    policy: Any = None
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
     experiment: Any = None
     paths: Any = None
 

@@ -48,4 +48,4 @@ class WorldConfig:
     immobile: ImmobileConfig = field(default_factory=ImmobileConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     start: StartConfig = field(default_factory=StartConfig)
-    sync_robot_bodies: bool = True  # keep the robots' Bullet bodies at their poses each step
+    sync_robot_bodies: bool = False  # give robots Bullet bodies following their poses (inspection)

@@ -1,30 +1,109 @@
-"""Turn an ``obstacles`` config node (conf/obstacles/NAME.yaml, or ``obstacles.file=PATH``) into a Layout."""
+"""Turn an ``obstacles`` config node (conf/obstacles/NAME.yaml, or ``obstacles.file=PATH``) into a Layout.
+
+Every layout returned here has passed :func:`fbcl.layouts.checks.check_layout` (unless the caller
+asks for ``check=False`` to collect the violations itself, as ``fbcl layouts check`` does).
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
+from typing import Any, Mapping, Sequence
 
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.layouts.model import Layout, LayoutError, layout_from_dict, load_layout
+from fbcl.layouts.model import Layout, LayoutError, layout_from_dict
+
+# The obstacles config keys (fbcl.config.obstacles.ObstaclesConfig); a layout file may use the same.
+_CONFIG_KEYS = ("name", "file", "obstacles", "generator", "goal", "min_gap", "starts", "source")
+
+DEFAULT_ARENA: dict[str, Any] = {"size": (2.0, 2.0), "goal": (1.0, 1.0), "goal_radius": 0.1,
+                                 "robot_radius": 0.035}
 
 
-def layout_from_config(node: Any) -> Layout:
-    """The layout an ``obstacles`` config names: a file, a generator, or an explicit list."""
-    data = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node)
+def arena_params(cfg: Any) -> dict[str, Any]:
+    """``size``, ``goal``, ``goal_radius`` and ``robot_radius`` of a full config, for the checks."""
+    return {"size": tuple(float(v) for v in cfg.world.size),
+            "goal": tuple(float(v) for v in cfg.world.goal),
+            "goal_radius": float(cfg.world.goal_radius),
+            "robot_radius": float(cfg.robot.diameter) / 2}
+
+
+def _plain(node: Any) -> dict[str, Any]:
+    if isinstance(node, DictConfig):
+        return OmegaConf.to_container(node, resolve=True)
+    if not isinstance(node, Mapping):
+        raise LayoutError(f"obstacles: expected a mapping (a layout config), got {node!r}")
+    return dict(node)
+
+
+def load_layout_file(path: str | Path) -> Layout:
+    """A layout file: the explicit layout format, or an obstacles config with a ``generator`` block.
+
+    Not checked here (``layout_from_config`` checks); its name defaults to the file's stem.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise LayoutError(f"obstacles.file: {str(path)!r} does not exist")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise LayoutError(f"obstacles.file: {str(path)!r} is not valid YAML: {exc}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise LayoutError(f"{path}: a layout file must be a mapping with an 'obstacles' list")
+    data = dict(data)
+    data.setdefault("name", path.stem)
     if data.get("file"):
-        return load_layout(data["file"])
-    name = data.get("name")
-    if not name or name == "???":
-        raise LayoutError("obstacles.name: a layout config needs a name (e.g. T2)")
-    generator = data.get("generator")
-    if generator:
-        if data.get("obstacles"):
-            raise LayoutError(f"obstacles ({name}): give either an explicit 'obstacles' list or a "
-                              f"'generator', not both")
-        from fbcl.layouts.generators import generate  # generators import the model, not this module
+        raise LayoutError(f"{path}: a layout file cannot point at another file ('file' key)")
+    try:
+        return _build(data, check=False)
+    except LayoutError as exc:
+        raise LayoutError(f"{path}: {exc}") from None
 
-        return generate(generator, name=name, goal=data.get("goal"), starts=data.get("starts"))
-    explicit = {k: data.get(k) for k in ("name", "obstacles", "goal", "min_gap", "starts", "source")
-                if data.get(k) is not None}
-    return layout_from_dict(explicit)
+
+def _build(data: Mapping[str, Any], check: bool, **arena: Any) -> Layout:
+    unknown = sorted(set(data) - set(_CONFIG_KEYS))
+    if unknown:
+        raise LayoutError(f"layout: unknown key(s) {unknown}; allowed: {sorted(_CONFIG_KEYS)}")
+    if data.get("file"):
+        layout = load_layout_file(data["file"])
+    else:
+        name = data.get("name")
+        if not name or name == "???":
+            raise LayoutError("obstacles.name: a layout config needs a name (e.g. T2)")
+        generator = data.get("generator")
+        if generator:
+            if data.get("obstacles"):
+                raise LayoutError(f"obstacles ({name}): give either an explicit 'obstacles' list or a "
+                                  f"'generator', not both")
+            if data.get("source"):
+                raise LayoutError(f"obstacles ({name}): a generated layout records its own 'source'; "
+                                  f"remove the 'source' key")
+            from fbcl.layouts.generators import generate  # generators import the model, not this module
+
+            layout = generate(generator, name=name, goal=data.get("goal"), starts=data.get("starts"))
+            if data.get("min_gap") is not None:  # a declared gap overrides the generator's own
+                layout = layout_from_dict({**layout.to_dict(), "min_gap": data["min_gap"]})
+        else:
+            explicit = {k: data.get(k) for k in ("name", "obstacles", "goal", "min_gap", "starts", "source")
+                        if data.get(k) is not None}
+            layout = layout_from_dict(explicit)
+    if check:
+        from fbcl.layouts.checks import check_layout
+
+        check_layout(layout, **{**DEFAULT_ARENA, **arena})
+    return layout
+
+
+def layout_from_config(node: Any, *, check: bool = True, size: Sequence[float] = (2.0, 2.0),
+                       goal: Sequence[float] = (1.0, 1.0), goal_radius: float = 0.1,
+                       robot_radius: float = 0.035) -> Layout:
+    """The layout an ``obstacles`` config names: a file, a generator, or an explicit list.
+
+    Checked (:func:`fbcl.layouts.checks.check_layout`) against the arena given here; pass
+    ``**arena_params(cfg)`` to check against the configured world and robot.
+    """
+    return _build(_plain(node), check, size=size, goal=goal, goal_radius=goal_radius,
+                  robot_radius=robot_radius)

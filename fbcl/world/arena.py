@@ -140,10 +140,14 @@ class World:
                 self.obstacle_bodies.append(self._add_static(verts, idx, (o.x, o.y, 0.0), o.yaw))
 
     def _build_robots(self) -> None:
+        self.robot_bodies = []
+        if not self.spec.sync_robot_bodies:
+            # Filtered-out bodies still slow every ray that passes them (3200 rays among 400 robot
+            # bodies: 28 ms vs 1.8 ms without), so robots get Bullet bodies only for inspection.
+            return
         shape = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=self.robot.radius,
                                               height=self.robot.body_height,
                                               physicsClientId=self.client)
-        self.robot_bodies = []
         for _ in range(self.num_robots):
             body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
                                             basePosition=[0.0, 0.0, self.robot.body_height / 2],
@@ -196,7 +200,7 @@ class World:
         for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
             hits = pybullet.rayTestBatch(starts[lo:lo + _MAX_RAYS_PER_CALL],
                                          ends[lo:lo + _MAX_RAYS_PER_CALL],
-                                         collisionFilterMask=OBSTACLE_GROUP,
+                                         collisionFilterMask=OBSTACLE_GROUP, numThreads=1,
                                          physicsClientId=self.client)
             # A ray that hits nothing reports fraction 1.0, i.e. the full range.
             fractions[lo:lo + len(hits)] = [hit[2] for hit in hits]

@@ -1,0 +1,18 @@
+# Feedback curriculum (paper V-B, Algorithm 1; docs/curriculum.md): the default. Train a round in
+# T_k, validate V1..VN in order up to the first failure; all pass -> done; a failed V passed in an
+# earlier round -> retrain in T_k; else -> new T_k+1 made from that V (Algorithm 2), weights kept.
+kind: feedback
+p_success: ${validation.p_success}  # P_success (Table 3, default from the suite): a V passes at success rate (fraction of its starts) >= this
+# N_train: training layouts at most, T1 included, retrains not counted. The paper (Table 3,
+# experiment=paper) uses 4; the CPU profile trains less per round, so feedback may ask for more
+# layouts before every V passes: 8 (twice the paper's) leaves headroom and still bounds the run.
+n_train: 8
+max_rounds: 50             # rounds (one training round + its validation) at most; null = unlimited
+max_frames: null           # env frames (one robot's control step) of training over the run; null = unlimited
+max_wall_s: null           # seconds of wall time over the run (training + validation, resumed parts summed); null = unlimited
+initial: t1                # T1: a conf/obstacles/ name or a layout file (obstacle-free T1, Fig. 3a)
+layouts: []                # unused by feedback (its layouts are generated); must stay empty
+rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay null
+# Restart epsilon-greedy exploration at epsilon_init on a new training layout. true pending the
+# measurement issue 5 asks for (the paper does not say).
+restart_exploration: true

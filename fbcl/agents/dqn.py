@@ -1,0 +1,239 @@
+"""A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, HardUpdate, replay.
+
+The env emits SI units; the network's first layer normalizes them (distance by the arena
+diagonal, bearing by π, IR readings by their range), so checkpoints carry their normalization.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictSequential
+from torch import nn
+from torchrl.data import Categorical, LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.modules import MLP, EGreedyModule, QValueActor
+from torchrl.objectives import DQNLoss, HardUpdate
+
+from fbcl.envs import FRAMES, STACK_KEY
+from fbcl.errors import ConfigError
+
+log = logging.getLogger(__name__)
+
+_ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
+_REPLAY_KEYS = [STACK_KEY, "action", ("next", STACK_KEY), ("next", "reward"), ("next", "done"),
+                ("next", "terminated")]
+
+
+def check_agent_config(agent: Any) -> None:
+    """Clear errors for values that cannot train, before any simulation runs."""
+    positive_ints = ["batch_size", "replay_size", "target_update_interval", "num_robots",
+                     "frames_per_batch", "updates_per_batch", "frames_per_round", "eps_anneal_frames"]
+    for key in positive_ints:
+        value = agent[key]
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"agent.{key}: {value!r} must be an integer >= 1")
+    if not agent.hidden or any(int(h) < 1 for h in agent.hidden):
+        raise ConfigError(f"agent.hidden: {list(agent.hidden)} must be a non-empty list of layer sizes >= 1")
+    for key in ("eps_init", "eps_final"):
+        if not 0.0 <= float(agent[key]) <= 1.0:
+            raise ConfigError(f"agent.{key}: {agent[key]} must lie in [0, 1]")
+    if not float(agent.lr) > 0:
+        raise ConfigError(f"agent.lr: {agent.lr} must be > 0")
+    if not 0.0 <= float(agent.gamma) < 1.0:
+        raise ConfigError(f"agent.gamma: {agent.gamma} must lie in [0, 1)")
+    if agent.frames_per_batch % agent.num_robots:
+        raise ConfigError(f"agent.frames_per_batch: {agent.frames_per_batch} must be a multiple of "
+                          f"agent.num_robots ({agent.num_robots})")
+    if agent.activation not in _ACTIVATIONS:
+        raise ConfigError(f"agent.activation: {agent.activation!r}; allowed: {sorted(_ACTIVATIONS)}")
+    if agent.loss not in ("l2", "smooth_l1"):
+        raise ConfigError(f"agent.loss: {agent.loss!r}; allowed: ['l2', 'smooth_l1']")
+    if agent.kind != "dqn":
+        raise ConfigError(f"agent.kind: {agent.kind!r}; allowed: ['dqn']")
+    if int(agent.warmup_frames) < 0:
+        raise ConfigError(f"agent.warmup_frames: {agent.warmup_frames} must be >= 0")
+
+
+class ObservationScale(nn.Module):
+    """Multiplies the SI observation stack by fixed per-feature scales (a buffer, so it is saved)."""
+
+    def __init__(self, scale: torch.Tensor) -> None:
+        super().__init__()
+        self.register_buffer("scale", scale.clone().float())
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x * self.scale
+
+
+def observation_scale(max_goal_distance: float, sensor_range: float, n_sensors: int) -> torch.Tensor:
+    one = [1.0 / max_goal_distance, 1.0 / math.pi] + [1.0 / sensor_range] * n_sensors
+    return torch.tensor(one * FRAMES)
+
+
+def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation: str,
+                    scale: torch.Tensor) -> nn.Module:
+    return nn.Sequential(ObservationScale(scale),
+                         MLP(in_features=obs_dim, out_features=n_actions, num_cells=list(hidden),
+                             activation_class=_ACTIVATIONS[activation]))
+
+
+@dataclass
+class Counters:
+    frames: int = 0  # env frames collected over the whole run
+    updates: int = 0  # optimizer steps
+    episodes: int = 0  # finished training episodes
+
+    def to_dict(self) -> dict[str, int]:
+        return {"frames": self.frames, "updates": self.updates, "episodes": self.episodes}
+
+
+@dataclass
+class UpdateStats:
+    losses: list[float] = field(default_factory=list)
+
+
+class DQNAgent:
+    """Network, target, optimizer, exploration and replay; one object the curriculum keeps."""
+
+    def __init__(self, agent_cfg: Any, obs_dim: int, n_actions: int, scale: torch.Tensor,
+                 device: str = "cpu") -> None:
+        check_agent_config(agent_cfg)
+        self.cfg = agent_cfg
+        self.obs_dim, self.n_actions = obs_dim, n_actions
+        self.device = torch.device(device)
+        self.q_network = build_q_network(obs_dim, n_actions, list(agent_cfg.hidden), agent_cfg.activation,
+                                         scale).to(self.device)
+        spec = Categorical(n_actions, device=self.device)
+        self.actor = QValueActor(self.q_network, in_keys=[STACK_KEY], spec=spec)
+        self.exploration = EGreedyModule(spec, eps_init=float(agent_cfg.eps_init),
+                                         eps_end=float(agent_cfg.eps_final),
+                                         annealing_num_steps=int(agent_cfg.eps_anneal_frames))
+        self.policy = TensorDictSequential(self.actor, self.exploration)
+        self.loss = DQNLoss(self.actor, loss_function=agent_cfg.loss, delay_value=True,
+                            double_dqn=bool(agent_cfg.double_dqn))
+        self.loss.make_value_estimator(gamma=float(agent_cfg.gamma))
+        self.target_updater = HardUpdate(self.loss, value_network_update_interval=int(agent_cfg.target_update_interval))
+        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=float(agent_cfg.lr))
+        self.replay = self._new_replay()
+        self.counters = Counters()
+
+    def _new_replay(self) -> TensorDictReplayBuffer:
+        return TensorDictReplayBuffer(storage=LazyTensorStorage(int(self.cfg.replay_size), device=self.device),
+                                      batch_size=int(self.cfg.batch_size))
+
+    # ------------------------------------------------------------------ exploration
+    @property
+    def epsilon(self) -> float:
+        return float(self.exploration.eps)
+
+    def restart_exploration(self) -> None:
+        """ε back to ε_init and annealing starts over (e.g. on a new training layout)."""
+        self.exploration.eps.copy_(torch.tensor(float(self.cfg.eps_init)))
+
+    def clear_replay(self) -> None:
+        self.replay = self._new_replay()
+
+    # ------------------------------------------------------------------ learning
+    def observe(self, batch: TensorDictBase) -> None:
+        """Store a collector batch (any batch shape) as flat transitions with scaled rewards."""
+        flat = batch.select(*_REPLAY_KEYS).reshape(-1)
+        flat.set(("next", "reward"), flat.get(("next", "reward")) * float(self.cfg.reward_scale))
+        self.replay.extend(flat)
+        self.exploration.step(flat.numel())
+        self.counters.frames += flat.numel()
+
+    def ready(self) -> bool:
+        return len(self.replay) >= max(int(self.cfg.warmup_frames), int(self.cfg.batch_size))
+
+    def update(self, steps: int) -> list[float]:
+        losses = []
+        for _ in range(steps):
+            sample = self.replay.sample()
+            loss = self.loss(sample)["loss"]
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            if float(self.cfg.grad_clip) > 0:
+                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), float(self.cfg.grad_clip))
+            self.optimizer.step()
+            self.target_updater.step()
+            self.counters.updates += 1
+            losses.append(float(loss.detach()))
+        return losses
+
+    # ------------------------------------------------------------------ acting
+    def greedy(self) -> "GreedyPolicy":
+        return GreedyPolicy(self.q_network, self.device)
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "format": CHECKPOINT_FORMAT,
+            "obs_dim": self.obs_dim,
+            "n_actions": self.n_actions,
+            "agent_cfg": OmegaConf.to_container(self.cfg, resolve=True) if isinstance(self.cfg, DictConfig) else dict(self.cfg),
+            "q_network": self.q_network.state_dict(),
+            "loss": self.loss.state_dict(),  # online and target parameters
+            "optimizer": self.optimizer.state_dict(),
+            "target_updater_counter": int(self.target_updater.counter),
+            "epsilon": self.epsilon,
+            "counters": self.counters.to_dict(),
+            "torch_rng": torch.get_rng_state(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_compatible(state, self.obs_dim, self.n_actions, source="checkpoint")
+        self.q_network.load_state_dict(state["q_network"])
+        self.loss.load_state_dict(state["loss"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.target_updater.counter = int(state.get("target_updater_counter", 0))
+        self.exploration.eps.copy_(torch.tensor(float(state["epsilon"])))
+        self.counters = Counters(**state["counters"])
+        torch.set_rng_state(state["torch_rng"])
+
+    def save(self, path: str, include_replay: bool = False) -> None:
+        from pathlib import Path
+
+        path_ = Path(path)
+        path_.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path_.with_suffix(path_.suffix + ".tmp")
+        torch.save(self.state_dict(), tmp)
+        tmp.replace(path_)
+        if include_replay:
+            self.replay.dumps(str(path_.with_suffix(".replay")))
+
+    def load_replay(self, directory: str) -> None:
+        self.replay.loads(directory)
+
+
+CHECKPOINT_FORMAT = "fbcl-dqn-1"
+
+
+def check_compatible(state: dict[str, Any], obs_dim: int, n_actions: int, source: str) -> None:
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise ConfigError(f"{source}: not an fbcl DQN checkpoint (format {state.get('format') if isinstance(state, dict) else None!r}, "
+                          f"expected {CHECKPOINT_FORMAT!r})")
+    if int(state["obs_dim"]) != obs_dim or int(state["n_actions"]) != n_actions:
+        raise ConfigError(f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
+                          f"gives {state['n_actions']} actions, but this robot has {obs_dim} and {n_actions}")
+
+
+class GreedyPolicy:
+    """argmax_a Q(s, a) on numpy observation stacks: what validation plays."""
+
+    name = "dqn"
+
+    def __init__(self, q_network: nn.Module, device: torch.device | str = "cpu") -> None:
+        self.q_network = q_network
+        self.device = torch.device(device)
+
+    @torch.no_grad()
+    def act(self, observation_stack: np.ndarray) -> np.ndarray:
+        x = torch.as_tensor(np.asarray(observation_stack, dtype=np.float32), device=self.device)
+        return self.q_network(x).argmax(dim=-1).cpu().numpy().astype(np.int64)

@@ -1,0 +1,119 @@
+"""One training round: a TorchRL collector over a batched world, the DQN learning as it goes.
+
+The curriculum calls :func:`train_round` again and again on new layouts with the same agent, so
+network, target, optimizer, ε and (optionally) replay carry over between layouts.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import torch
+from torchrl.collectors import Collector
+from torchrl.envs import CatFrames, Compose, RewardSum, TransformedEnv
+
+from fbcl.agents.dqn import DQNAgent
+from fbcl.envs import FRAMES, OBSERVATION_KEY, OUTCOME_KEY, STACK_KEY, EpuckEnv
+from fbcl.progress import Progress
+from fbcl.world.arena import World
+from fbcl.world.robot import OUTCOMES
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class RoundStats:
+    frames: int = 0
+    updates: int = 0
+    wall_s: float = 0.0
+    episodes: int = 0
+    outcomes: dict[str, int] = field(default_factory=lambda: {k: 0 for k in OUTCOMES[1:]})
+    episode_rewards: list[float] = field(default_factory=list)
+    losses: list[float] = field(default_factory=list)
+
+    @property
+    def frames_per_s(self) -> float:
+        return self.frames / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def train_success_rate(self) -> float:
+        return self.outcomes["goal"] / self.episodes if self.episodes else 0.0
+
+
+# metrics: dict of train/... values; step: env frames over the whole run
+BatchCallback = Callable[[dict[str, float], int], None]
+
+
+def training_env(world: World) -> TransformedEnv:
+    return TransformedEnv(EpuckEnv(world), Compose(
+        CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]),
+        RewardSum(in_keys=["reward"], out_keys=["episode_reward"])))
+
+
+def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
+                on_batch: BatchCallback | None = None, log_every_s: float = 10.0,
+                label: str = "train", should_stop: Callable[[], bool] | None = None) -> RoundStats:
+    """Collect ``frames`` env frames in ``world`` with ε-greedy exploration, learning as they come.
+
+    ``should_stop`` is asked after every batch (a budget ran out mid-round): the round ends there.
+    """
+    cfg = agent.cfg
+    per_batch = int(cfg.frames_per_batch)
+    frames = max(per_batch, int(np.ceil(frames / per_batch)) * per_batch)
+    env = training_env(world)
+    env.set_seed(seed)
+    collector = Collector(env, agent.policy, frames_per_batch=per_batch, total_frames=frames,
+                          device=agent.device, auto_register_policy_transforms=False)
+    stats = RoundStats()
+    start = time.perf_counter()
+    progress = Progress(total=frames, label=label, unit="frames", log_every_s=log_every_s)
+    try:
+        for batch in collector:
+            agent.observe(batch)
+            losses = agent.update(int(cfg.updates_per_batch)) if agent.ready() else []
+            stats.frames += batch.numel()
+            stats.updates += len(losses)
+            stats.losses.extend(losses)
+            done = batch.get(("next", "done")).reshape(-1)
+            finished = int(done.sum())
+            metrics: dict[str, float] = {"train/epsilon": agent.epsilon}
+            if losses:
+                metrics["train/loss"] = float(np.mean(losses))
+            if finished:
+                rewards = batch.get(("next", "episode_reward")).reshape(-1)[done].tolist()
+                outcomes = batch.get(("next", OUTCOME_KEY)).reshape(-1)[done].tolist()
+                stats.episode_rewards.extend(rewards)
+                stats.episodes += finished
+                agent.counters.episodes += finished
+                for code in outcomes:
+                    if code > 0:
+                        stats.outcomes[OUTCOMES[code]] += 1
+                metrics["train/episode_reward"] = float(np.mean(rewards))
+                metrics["train/episode_success"] = float(np.mean([c == 1 for c in outcomes]))
+            stats.wall_s = time.perf_counter() - start
+            metrics["train/frames_per_s"] = stats.frames_per_s
+            recent = stats.episode_rewards[-100:]
+            progress.update(batch.numel(), reward=float(np.mean(recent)) if recent else float("nan"),
+                            eps=agent.epsilon)
+            if on_batch is not None:
+                on_batch(metrics, agent.counters.frames)
+            if should_stop is not None and should_stop():
+                log.info("%s: a budget ran out after %d frames; ending the round", label, stats.frames)
+                break
+    finally:
+        collector.shutdown()
+        progress.close()
+        env.close()  # closes the world too
+    log.info("%s: %d frames, %d updates, %d episodes (success %.2f) in %.1f s (%.0f frames/s)",
+             label, stats.frames, stats.updates, stats.episodes, stats.train_success_rate,
+             stats.wall_s, stats.frames_per_s)
+    return stats
+
+
+def set_torch_threads(threads: int) -> None:
+    if threads and threads > 0:
+        torch.set_num_threads(int(threads))

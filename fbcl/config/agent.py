@@ -1,0 +1,30 @@
+"""Schema of conf/agent/*.yaml: the DQN, its exploration, replay and update schedule."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class AgentConfig:
+    kind: str = "dqn"
+    hidden: list[int] = field(default_factory=lambda: [256, 256])  # units per hidden layer
+    activation: str = "relu"  # relu | tanh | elu
+    lr: float = 1.0e-3  # Adam learning rate
+    gamma: float = 0.99  # discount per 0.1 s step
+    batch_size: int = 256  # transitions per gradient step
+    replay_size: int = 200_000  # transitions kept (LazyTensorStorage)
+    target_update_interval: int = 500  # C: optimizer steps between hard target copies
+    double_dqn: bool = True  # action chosen by the online net, valued by the target net
+    loss: str = "l2"  # l2 | smooth_l1
+    grad_clip: float = 10.0  # max gradient norm (0 = off)
+    eps_init: float = 1.0  # ε at the start of training (and of a new layout, if restarted)
+    eps_final: float = 0.1  # ε after annealing (paper Table 3)
+    eps_anneal_frames: int = 50_000  # env frames over which ε falls linearly
+    reward_scale: float = 0.01  # rewards are multiplied by this before learning
+    num_robots: int = 32  # robots per training world (one batched env)
+    frames_per_batch: int = 128  # env frames per collector batch (a multiple of num_robots)
+    updates_per_batch: int = 32  # gradient steps after each collector batch
+    warmup_frames: int = 2_000  # frames collected before the first gradient step
+    frames_per_round: int = 40_000  # env frames of training per curriculum round
+    keep_replay_across_layouts: bool = True  # keep old layouts' transitions when the layout changes

@@ -1,0 +1,22 @@
+"""Schema of conf/logger/*.yaml: where and how runs are recorded in MLflow (see docs/tracking.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+
+@dataclass
+class LoggerConfig:
+    enabled: bool = True  # false: Tracker is a no-op with the same API (quick local runs)
+    # Backend store. null: $MLFLOW_TRACKING_URI, else sqlite:///<cwd>/outputs/mlflow.db.
+    # The old ./mlruns file store is refused by current MLflow, so plain directories are refused.
+    tracking_uri: Optional[str] = None
+    experiment: str = "fbcl"  # MLflow experiment name (created on first use)
+    # Artifact root for a newly created experiment. null: mlartifacts/ beside a SQLite store
+    # (outputs/mlartifacts by default); for a server, the server's own default.
+    artifact_location: Optional[str] = None
+    run_name: Optional[str] = None  # null: "<command>" plus the job's command-line overrides
+    parent_run_id: Optional[str] = None  # nest this run under that run (pipeline stages)
+    max_param_list: int = 32  # lists of scalars longer than this are not params (see config/resolved.yaml)
+    handle_sigterm: bool = True  # a `kill` ends the run KILLED instead of leaving it RUNNING

@@ -1,0 +1,150 @@
+"""Batched validation: outcome counting on hand-built cases, the shrinking batch, suites, JSON, figures."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import make_layout
+from fbcl.agents.policy import ConstantPolicy, FrameStack, RandomPolicy
+from fbcl.config.loader import load_config
+from fbcl.errors import ConfigError
+from fbcl.evaluation import (RESULT_OUTCOMES, SuiteResult, evaluate_layout, evaluate_suite,
+                             write_figures)
+from fbcl.layouts.model import Layout
+
+FF, SF, TR, TL = 0, 1, 2, 3
+T1 = Layout("T1")
+
+
+class Spy:
+    """Records the batch size of every act() call, then delegates."""
+
+    def __init__(self, inner):
+        self.inner, self.name, self.sizes, self.frames = inner, "spy", [], 3
+
+    def act(self, stack):
+        assert stack.dtype == np.float32 and stack.shape[1] == 30
+        self.sizes.append(len(stack))
+        return self.inner.act(stack)
+
+
+def test_frame_stack_pads_with_the_first_state_and_keeps_the_oldest_first():
+    fs = FrameStack(3, obs_dim=2)
+    fs.reset(np.arange(3), np.array([[1, 1], [2, 2], [3, 3]]))
+    assert fs.get().tolist()[1] == [2, 2, 2, 2, 2, 2]
+    fs.push(np.array([0, 2]), np.array([[10, 11], [30, 31]]))
+    fs.push(np.array([0]), np.array([[20, 21]]))
+    assert fs.get(np.array([0])).tolist() == [[1, 1, 10, 11, 20, 21]]
+    assert fs.get(np.array([2])).tolist() == [[3, 3, 3, 3, 30, 31]]
+    fs.reset(np.array([0]), np.array([[5, 6]]))
+    assert fs.get(np.array([0])).tolist() == [[5, 6] * 3]
+
+
+def test_each_outcome_is_counted(base_cfg):
+    # Facing the left wall 1.5 cm away: the first FF step (1.57 cm) touches it.
+    collision = evaluate_layout(base_cfg, T1, [[0.05, 1.0, math.pi]], ConstantPolicy(FF))
+    # 12 cm from the goal, facing it: two FF steps bring the centre within 0.1 m.
+    goal = evaluate_layout(base_cfg, T1, [[1.12, 1.0, math.pi]], ConstantPolicy(FF))
+    # Spinning in place never gains 1 cm on the goal: immobile after world.immobile.window steps.
+    immobile = evaluate_layout(base_cfg, T1, [[0.5, 0.5, 0.0]], ConstantPolicy(TL))
+    # Slow forward makes progress every step, so only the step limit can end it.
+    timeout = evaluate_layout(base_cfg, T1, [[0.2, 1.0, 0.0]], ConstantPolicy(SF), max_steps=5)
+    assert collision.counts() == {"success": 0, "collision": 1, "timeout": 0, "immobile": 0}
+    assert collision.steps.tolist() == [1]
+    assert goal.counts()["success"] == 1 and goal.steps.tolist() == [2]
+    assert immobile.counts()["immobile"] == 1
+    assert immobile.steps.tolist() == [base_cfg.world.immobile.window]
+    assert timeout.counts()["timeout"] == 1 and timeout.steps.tolist() == [5]
+    assert timeout.max_steps == 5
+
+
+def test_finished_robots_leave_the_batch(base_cfg):
+    starts = [[0.05, 1.0, math.pi], [0.05, 0.6, math.pi],  # collide at step 1
+              [1.12, 1.0, math.pi], [1.0, 0.88, math.pi / 2],  # goal at step 2
+              [0.3, 1.0, 0.0], [1.0, 1.7, -math.pi / 2]]  # drive to the goal (~ 40 steps)
+    spy = Spy(ConstantPolicy(FF))
+    result = evaluate_layout(base_cfg, T1, starts, spy)
+    assert spy.sizes[:3] == [6, 4, 2]
+    assert spy.sizes == sorted(spy.sizes, reverse=True)
+    assert len(spy.sizes) == result.steps.max()
+    assert result.counts() == {"success": 4, "collision": 2, "timeout": 0, "immobile": 0}
+    # Trajectories: step 0 is the start, one row per step taken.
+    for i, path in enumerate(result.trajectories):
+        assert path.shape == (result.steps[i] + 1, 2)
+        assert np.allclose(path[0], starts[i][:2])
+    assert result.robot_steps == sum(spy.sizes)
+
+
+def test_policy_returning_the_wrong_shape_is_named(base_cfg):
+    class Bad:
+        name = "bad"
+
+        def act(self, stack):
+            return np.zeros(len(stack) + 1, dtype=np.int64)
+
+    with pytest.raises(ValueError, match="policy 'bad'"):
+        evaluate_layout(base_cfg, T1, [[0.5, 0.5, 0.0]], Bad())
+
+
+def _tiny_cfg(*overrides: str):
+    return load_config(["validation.max_starts=8", "validation.envs=[t1]", *overrides])
+
+
+def test_suite_result_matches_the_json_contract(base_cfg):
+    cfg = _tiny_cfg("world.max_steps=60")
+    wall = make_layout({"type": "rectangle", "x": 0.6, "y": 1.0, "width": 0.05, "height": 0.6},
+                       name="WALL")
+    result = evaluate_suite(cfg, RandomPolicy(6, seed=1), [T1, wall])
+    payload = json.loads(json.dumps(result.to_dict(), allow_nan=False))
+    assert payload["policy"] == "random" and isinstance(payload["wall_s"], float)
+    assert [env["name"] for env in payload["envs"]] == ["T1", "WALL"]
+    for env in payload["envs"]:
+        assert env["episodes"] == 8
+        assert sum(env[k] for k in RESULT_OUTCOMES) == env["episodes"]
+        assert all(isinstance(env[k], int) for k in ("episodes", *RESULT_OUTCOMES))
+        assert isinstance(env["success_rate"], float)
+        assert env["success_rate"] == pytest.approx(env["success"] / env["episodes"])
+    assert payload["episodes"] == 16
+
+
+def test_stop_at_first_failure_plays_in_order_and_stops(base_cfg):
+    cfg = _tiny_cfg()
+    spin = ConstantPolicy(TL, name="spin")  # never reaches the goal
+    stopped = evaluate_suite(cfg, spin, [T1, Layout("T1B")], stop_at_first_failure=True)
+    assert stopped.names == ["T1"] and stopped.stopped_early
+    assert stopped.first_failure() == "T1" and stopped.planned == ["T1", "T1B"]
+    full = evaluate_suite(cfg, spin, [T1, Layout("T1B")], stop_at_first_failure=0.0)
+    assert full.names == ["T1", "T1B"] and not full.stopped_early
+
+
+def test_suite_from_the_config_uses_the_start_protocol(base_cfg):
+    result = evaluate_suite(_tiny_cfg("validation.max_steps=20"), ConstantPolicy(TL), keep_trajectories=False)
+    (t1,) = result.layouts
+    assert t1.name == "T1" and t1.episodes == 8 and t1.trajectories is None
+    assert np.allclose(t1.starts[0, :2], [0.1, 0.1])  # the protocol starts at the lower-left corner
+    assert t1.counts()["timeout"] == 8  # 20 steps < the immobile window
+
+
+def test_empty_suite_and_bad_threshold_are_config_errors(base_cfg):
+    with pytest.raises(ConfigError, match="validation.envs"):
+        evaluate_suite(base_cfg, ConstantPolicy(FF), [])
+    with pytest.raises(ConfigError, match="p_success"):
+        evaluate_suite(base_cfg, ConstantPolicy(FF), [T1], stop_at_first_failure=1.5)
+
+
+def test_figures_are_written(base_cfg, tmp_path):
+    cfg = _tiny_cfg()
+    block = make_layout({"type": "circle", "x": 0.5, "y": 0.5, "radius": 0.1}, name="BLOCK")
+    from fbcl.agents.apf import ApfPolicy
+    from fbcl.world.robot import RobotSpec
+
+    result = evaluate_suite(cfg, ApfPolicy(RobotSpec.from_config(cfg.robot)), [T1, block])
+    assert isinstance(result, SuiteResult)
+    written = write_figures(result, tmp_path / "figs")
+    assert sorted(p.name for p in written) == ["failure_BLOCK.png", "failure_T1.png", "trajectories.png"]
+    for path in written:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,219 @@
+"""Generators: every kind meets its declared constraints over many seeds; determinism; bad requests."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fbcl.layouts.checks import extent, layout_violations, min_pair_gap, point_distances, wall_gap
+from fbcl.layouts.generators import KINDS, describe_kinds, generate, normalize
+from fbcl.layouts.model import Circle, LayoutError, Rectangle
+
+GOAL = (1.0, 1.0)
+PROPS = settings(max_examples=50, deadline=None)
+
+
+def _common_asserts(layout, cfg):
+    assert layout_violations(layout) == []  # arena, declared min_gap, goal region, starts
+    assert layout.source["generator"]["seed"] == cfg.get("seed", 0)
+    assert layout.source["generator"]["kind"] == cfg["kind"]
+    if layout.obstacles:
+        d = point_distances([GOAL], layout.obstacles)[0]
+        assert d.min() >= cfg.get("goal_clearance", 0.15) - 1e-9
+    for o in layout.obstacles:  # rounded to 0.1 mm, as stored
+        for v in (o.x, o.y):
+            assert round(v, 4) == v
+
+
+@PROPS
+@given(seed=st.integers(0, 10**6), count=st.integers(0, 30), radius=st.floats(0.01, 0.05),
+       spread=st.floats(0.0, 0.04), min_gap=st.floats(0.0, 0.15), wall=st.floats(0.0, 0.15))
+def test_scattered_meets_constraints(seed, count, radius, spread, min_gap, wall):
+    cfg = {"kind": "scattered", "seed": seed, "count": count, "radius": [radius, radius + spread],
+           "min_gap": min_gap, "wall_gap": wall}
+    layout = generate(cfg, "S")
+    _common_asserts(layout, cfg)
+    assert len(layout.obstacles) == count  # never a silent shortfall
+    assert all(isinstance(o, Circle) and radius - 5e-5 <= o.radius <= radius + spread + 5e-5
+               for o in layout.obstacles)
+    assert all(wall_gap(o, (2, 2)) >= wall - 1e-9 for o in layout.obstacles)
+    if count >= 2:
+        assert min_pair_gap(layout.obstacles) >= min_gap - 1e-9
+    assert generate(cfg, "S") == layout  # deterministic
+
+
+@PROPS
+@given(radius=st.floats(0.01, 0.05), gap=st.floats(0.05, 0.3), stagger=st.booleans(),
+       x0=st.floats(0.0, 0.6), y0=st.floats(0.0, 0.6), w=st.floats(0.3, 1.4), h=st.floats(0.3, 1.4))
+def test_grid_meets_constraints(radius, gap, stagger, x0, y0, w, h):
+    region = [x0, y0, min(x0 + w, 2.0), min(y0 + h, 2.0)]
+    cfg = {"kind": "grid", "radius": radius, "gap": gap, "region": region, "stagger": stagger}
+    try:
+        layout = generate(cfg, "G")
+    except LayoutError as exc:  # the region may hold only circles that block the goal
+        assert "empty" in str(exc) or "too small" in str(exc)
+        return
+    _common_asserts(layout, cfg)
+    for o in layout.obstacles:
+        assert region[0] - 1e-9 <= o.x - o.radius and o.x + o.radius <= region[2] + 1e-9
+        assert region[1] - 1e-9 <= o.y - o.radius and o.y + o.radius <= region[3] + 1e-9
+    if len(layout.obstacles) >= 2:
+        g = min_pair_gap(layout.obstacles)
+        assert g >= layout.min_gap - 1e-9  # declared gap = requested gap, rounded
+        # neighbours sit exactly `gap` apart (to 0.1 mm rounding) unless the grid has one row/col
+        src = layout.source
+        if src["rows"] > 1 or src["cols"] > 1:
+            assert g == pytest.approx(round(gap, 4), abs=2e-4)
+
+
+@PROPS
+@given(seed=st.integers(0, 10**6), circles=st.integers(0, 12), rects=st.integers(0, 12),
+       min_gap=st.floats(0.0, 0.12))
+def test_mixed_meets_constraints(seed, circles, rects, min_gap):
+    cfg = {"kind": "mixed", "seed": seed, "circles": circles, "radius": [0.02, 0.1], "rectangles": rects,
+           "side": [0.04, 0.2], "yaw": [0.0, math.pi], "min_gap": min_gap, "wall_gap": 0.05}
+    layout = generate(cfg, "M")
+    _common_asserts(layout, cfg)
+    assert len(layout.circles) == circles and len(layout.rectangles) == rects
+    assert all(0.04 - 5e-5 <= s <= 0.2 + 5e-5 for r in layout.rectangles for s in (r.width, r.height))
+    assert all(0 <= r.yaw <= math.pi for r in layout.rectangles)
+    if circles + rects >= 2:
+        assert min_pair_gap(layout.obstacles) >= min_gap - 1e-9
+
+
+@PROPS
+@given(length=st.floats(0.1, 0.5), depth=st.floats(0.04, 0.15), rows=st.integers(1, 6),
+       cols=st.integers(1, 4), aisle=st.floats(0.08, 0.2), vertical=st.booleans())
+def test_warehouse_meets_constraints(length, depth, rows, cols, aisle, vertical):
+    cfg = {"kind": "warehouse", "shelf": [length, depth], "rows": rows, "cols": cols, "aisle": aisle,
+           "orientation": "vertical" if vertical else "horizontal"}
+    try:
+        layout = generate(cfg, "W")
+    except LayoutError as exc:
+        assert "beyond the arena" in str(exc) or "every shelf" in str(exc)
+        return
+    _common_asserts(layout, cfg)
+    assert len(layout.rectangles) == rows * cols - layout.source["removed_near_goal_or_starts"]
+    assert layout.min_gap == pytest.approx(aisle, abs=5e-5)
+    if len(layout.obstacles) >= 2:
+        assert min_pair_gap(layout.obstacles) >= layout.min_gap - 1e-9
+    along = [r.width if not vertical else r.height for r in layout.rectangles]
+    assert all(abs(v - length) <= 1.5e-4 for v in along)
+
+
+def test_grid_lattice_shape():
+    layout = generate({"kind": "grid", "radius": 0.025, "gap": 0.09,
+                       "region": [0.695, 0.695, 1.305, 1.305]}, "T4")
+    assert (layout.source["rows"], layout.source["cols"]) == (5, 5)
+    assert len(layout.obstacles) == 20  # 25 minus the centre and its four neighbours
+    xs = sorted({o.x for o in layout.obstacles})
+    assert [round(b - a, 6) for a, b in zip(xs, xs[1:])] == [0.14] * 4
+
+
+def test_exclude_and_declared_starts_are_kept_free():
+    layout = generate({"kind": "grid", "radius": 0.03, "gap": 0.1, "region": [0.2, 0.2, 1.8, 1.8],
+                       "exclude": [[0.0, 0.9, 0.9, 1.1]]}, "G", starts=[[1.6, 1.6, 0.0]])
+    assert layout.source["removed_excluded"] > 0
+    assert layout_violations(layout) == []  # the start is free
+    assert all(not (o.x < 0.9 + o.radius and 0.9 - o.radius < o.y < 1.1 + o.radius)
+               for o in layout.obstacles)
+    scattered = generate({"kind": "scattered", "seed": 1, "count": 30, "radius": 0.05, "min_gap": 0.05},
+                         "S", starts=[[0.5, 0.5, 0.0], [1.5, 1.5, 1.0]])
+    assert layout_violations(scattered) == []
+    assert scattered.starts == ((0.5, 0.5, 0.0), (1.5, 1.5, 1.0))
+
+
+def test_different_seeds_differ_and_source_regenerates():
+    a = generate({"kind": "scattered", "seed": 1, "count": 10, "radius": 0.03}, "A")
+    b = generate({"kind": "scattered", "seed": 2, "count": 10, "radius": 0.03}, "A")
+    assert a.obstacles != b.obstacles
+    again = generate(a.source["generator"], "A")  # the recorded, normalized config
+    assert again == a
+
+
+def test_base_layout_is_kept(tmp_path):
+    base = tmp_path / "base.yaml"
+    base.write_text("name: B\nmin_gap: 0.3\nobstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.1}\n")
+    layout = generate({"kind": "scattered", "seed": 0, "base": str(base), "radii": [0.02] * 5,
+                       "min_gap": 0.1}, "X")
+    assert layout.obstacles[0] == Circle(0.5, 0.5, 0.1)
+    assert len(layout.obstacles) == 6 and layout.min_gap == 0.1
+    assert min_pair_gap(layout.obstacles) >= 0.1
+
+
+# ------------------------------------------------------------------------------- bad requests
+def test_impossible_requests_fail_fast_with_a_clear_message():
+    t0 = time.perf_counter()
+    with pytest.raises(LayoutError) as info:
+        generate({"kind": "scattered", "seed": 0, "count": 40, "radius": 0.025, "min_gap": 0.5}, "X")
+    assert time.perf_counter() - t0 < 0.5
+    text = str(info.value)
+    assert "impossible request" in text and "40 circles" in text and "at most" in text
+    with pytest.raises(LayoutError, match="impossible request"):
+        generate({"kind": "mixed", "seed": 0, "circles": 0, "rectangles": 200, "side": 0.2,
+                  "min_gap": 0.05}, "X")
+    with pytest.raises(LayoutError, match="does not fit in the region"):
+        generate({"kind": "scattered", "seed": 0, "count": 1, "radius": 0.3,
+                  "region": [0.0, 0.0, 0.5, 0.5]}, "X")
+    with pytest.raises(LayoutError, match="beyond the arena"):
+        generate({"kind": "warehouse", "shelf": [0.5, 0.1], "rows": 20, "cols": 4, "aisle": 0.1}, "X")
+
+
+def test_too_dense_for_random_placement_stops_after_bounded_attempts():
+    # passes the packing bound (hexagonal packing could hold it) but random placement jams
+    # (480 discs of 4 cm fill 60 % of the arena: Oler allows ~710, random placement jams near 55 %)
+    cfg = {"kind": "scattered", "seed": 0, "count": 480, "radius": 0.04, "min_gap": 0.0,
+           "max_attempts": 2000}
+    t0 = time.perf_counter()
+    with pytest.raises(LayoutError) as info:
+        generate(cfg, "X")
+    assert time.perf_counter() - t0 < 10
+    assert "after 2000 random positions" in str(info.value) and "max_attempts" in str(info.value)
+
+
+@pytest.mark.parametrize("cfg, fragments", [
+    ({"kind": "spiral", "seed": 0}, ["generator.kind: 'spiral'", "allowed", "scattered"]),
+    ({"seed": 0}, ["generator.kind: None"]),
+    ({"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "gapp": 0.1},
+     ["unknown field(s) ['gapp']", "'scattered'", "min_gap"]),
+    ({"kind": "scattered", "seed": 0, "count": 3}, ["needs count + radius"]),
+    ({"kind": "scattered", "seed": 0, "count": 3, "radius": -0.1}, ["generator.radius", "must be > 0"]),
+    ({"kind": "scattered", "seed": 0, "count": 3, "radius": [0.2, 0.1]}, ["min > max"]),
+    ({"kind": "scattered", "seed": "one", "count": 3, "radius": 0.1}, ["generator.seed", "integer"]),
+    ({"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "min_gap": -1}, ["generator.min_gap", ">= 0"]),
+    ({"kind": "grid", "radius": 0.02, "gap": 0.1}, ["generator.region is missing"]),
+    ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [0, 0, 3, 1]}, ["leaves the arena"]),
+    ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [1, 1, 0, 0]}, ["x_min < x_max"]),
+    ({"kind": "warehouse", "shelf": [0.4, 0.1], "rows": 2, "cols": 2, "aisle": 0.1,
+      "orientation": "diagonal"}, ["orientation", "horizontal", "vertical"]),
+    ({"kind": "mixed", "seed": 0, "circles": 2, "rectangles": 0}, ["generator.radius is needed"]),
+])
+def test_bad_generator_configs(cfg, fragments):
+    with pytest.raises(LayoutError) as info:
+        generate(cfg, "bad")
+    assert "obstacles.generator (BAD)" in str(info.value)
+    for fragment in fragments:
+        assert fragment in str(info.value), str(info.value)
+
+
+def test_every_kind_documents_its_fields():
+    text = describe_kinds()
+    for kind, spec in KINDS.items():
+        assert f"{kind}:" in text
+        for key, (_, _, doc) in spec.items():
+            assert doc and key in text
+    assert normalize({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [0, 0, 1, 1]})["seed"] == 0
+
+
+def test_generation_is_fast():
+    t0 = time.perf_counter()
+    generate({"kind": "scattered", "seed": 3, "count": 40, "radius": 0.025, "min_gap": 0.12,
+              "wall_gap": 0.15}, "V3")
+    generate({"kind": "mixed", "seed": 8, "circles": 10, "radius": [0.025, 0.1], "rectangles": 10,
+              "side": [0.04, 0.1], "min_gap": 0.09, "wall_gap": 0.15}, "V8")
+    assert time.perf_counter() - t0 < 1.0
+    assert extent(Rectangle(0, 0, 0.2, 0.1, math.pi / 2)) == pytest.approx((0.05, 0.1))

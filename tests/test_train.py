@@ -1,0 +1,128 @@
+"""`fbcl train` end to end on smoke budgets: the loop, its records, resume, and bad configs."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from fbcl.config.loader import load_config
+from fbcl.errors import ConfigError
+from fbcl.trainer import train
+
+DECISION_KEYS = ["round", "id_train", "id_val", "training_env", "validated", "p_success", "action",
+                 "failed_env", "next_training_env", "layout", "reason"]
+
+
+def smoke_cfg(tmp_path, *extra: str):
+    return load_config(["experiment=smoke", "torch_threads=1",
+                        f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra])
+
+
+def _client(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    return MlflowClient(tracking_uri=f"sqlite:///{tmp_path}/mlflow.db")
+
+
+def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    result = train(smoke_cfg(tmp_path))
+    assert result.rounds == 3 and result.frames == 3 * 512
+    assert result.decisions[0]["action"] == "new_env"  # an untrained net fails V1: a new layout
+    assert result.training_layouts[:2] == ["T1", "T2"]
+    client = _client(tmp_path)
+    run = client.get_run(result.run_id)
+    assert run.info.status == "FINISHED"
+    assert run.data.params["curriculum.p_success"] == "0.99"
+    assert run.data.tags["fbcl.command"] == "train"
+    for key in ("val/V1/success_rate", "curriculum/round", "curriculum/id_train", "curriculum/id_val",
+                "final/V1/success_rate", "final/V4/success_rate", "final/mean_success_rate", "train/epsilon"):
+        assert key in run.data.metrics, key
+    assert [m.step for m in client.get_metric_history(result.run_id, "curriculum/round")] == [1, 2, 3]
+    artifacts = {a.path for a in client.list_artifacts(result.run_id)}
+    assert {"curriculum", "layouts", "checkpoints", "model", "plots", "validation"} <= artifacts
+    local = client.download_artifacts(result.run_id, "curriculum/decisions.jsonl", str(tmp_path))
+    records = [json.loads(line) for line in open(local)]
+    assert len(records) == 3
+    for record in records:
+        assert list(record) == DECISION_KEYS
+        assert record["validated"][0]["env"] == "V1"
+    assert records[0]["layout"]["parent"] == "V1" and records[0]["layout"]["path"].endswith("T2.yaml")
+    layouts = {a.path for a in client.list_artifacts(result.run_id, "layouts")}
+    assert {"layouts/T2.yaml", "layouts/T2.png"} <= layouts
+    plots = {a.path for a in client.list_artifacts(result.run_id, "plots")}
+    assert {"plots/success_per_round.png", "plots/reward_curves.png", "plots/curriculum_graph.png",
+            "plots/trajectories.png"} <= plots
+
+
+def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch):
+    whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
+    whole_dir.mkdir()
+    split_dir.mkdir()
+    monkeypatch.chdir(whole_dir)
+    whole = train(smoke_cfg(whole_dir))
+    whole_net = torch.load(whole.checkpoint, weights_only=True)["q_network"]
+
+    monkeypatch.chdir(split_dir)
+    with pytest.raises(KeyboardInterrupt):
+        train(smoke_cfg(split_dir), stop_after_rounds=1)
+    client = _client(split_dir)
+    (killed,) = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])
+    assert killed.info.status == "KILLED"
+    resumed = train(smoke_cfg(split_dir, "resume=true"))
+    assert resumed.run_id == killed.info.run_id  # the same MLflow run, found by the config hash
+
+    def strip(records):
+        return [{**r, "layout": r["layout"] and {**r["layout"], "path": None}} for r in records]
+
+    assert strip(resumed.decisions) == strip(whole.decisions)
+    resumed_net = torch.load(resumed.checkpoint, weights_only=True)["q_network"]
+    assert all(torch.equal(whole_net[k], resumed_net[k]) for k in whole_net)
+    for key in ("curriculum/round", "train/epsilon", "val/V1/success_rate"):
+        steps = [m.step for m in client.get_metric_history(resumed.run_id, key)]
+        assert len(steps) == len(set(steps)), f"{key} logged a step twice: {steps}"
+    local = client.download_artifacts(resumed.run_id, "curriculum/decisions.jsonl", str(split_dir))
+    assert [json.loads(line)["round"] for line in open(local)] == [1, 2, 3]
+
+
+@pytest.mark.parametrize("override, message", [
+    ("curriculum.p_success=1.5", "p_success"),
+    ("curriculum.p_success=0", "p_success"),
+    ("curriculum.n_train=0", "n_train"),
+    ("validation.envs=[]", "validation.envs"),
+    ("validation.envs=[v1,nosuchlayout]", "nosuchlayout"),
+    ("agent.eps_final=1.5", "agent.eps_final"),
+    ("agent.batch_size=0", "agent.batch_size"),
+    ("agent.frames_per_round=-5", "agent.frames_per_round"),
+    ("curriculum.max_frames=0", "max_frames"),
+])
+def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ConfigError, match=message):
+        train(smoke_cfg(tmp_path, override))
+    assert not (tmp_path / "mlflow.db").exists()  # no run was started
+
+
+def test_fixed_curriculum_naming_a_missing_layout_is_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ConfigError, match="t9"):
+        train(smoke_cfg(tmp_path, "curriculum=fixed", "curriculum.layouts=[t1,t9]"))
+
+
+def test_unknown_curriculum_kind_fails_at_compose(tmp_path, fbcl_cli):
+    result = fbcl_cli("train", "curriculum=nosuch", f"hydra.run.dir={tmp_path}/h", cwd=tmp_path)
+    assert result.returncode != 0
+    assert "nosuch" in result.stderr
+
+
+def test_train_cli_single_layout_smoke(tmp_path, fbcl_cli):
+    out = tmp_path / "train.json"
+    result = fbcl_cli("train", "experiment=smoke", "curriculum=single", "obstacles=t2", "curriculum.max_rounds=1",
+                      f"out={out}", f"hydra.run.dir={tmp_path}/h",
+                      f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
+    payload = json.loads(out.read_text())
+    assert payload["training_layouts"] == ["T2"] and payload["rounds"] == 1
+    assert "final_success_rate" in result.stdout and "mlflow ui --backend-store-uri" in result.stdout

@@ -16,7 +16,6 @@ COMMANDS = {
     "validate": "fbcl.commands.validate",
     "rollout": "fbcl.commands.rollout",
     "layouts": "fbcl.commands.layouts",
-    "pipeline": "fbcl.commands.pipeline",
     "bench": "fbcl.commands.bench",
 }
 

@@ -32,7 +32,7 @@ from fbcl.curriculum import CurriculumController, validate_curriculum_config
 from fbcl.curriculum.controller import derive_layout_seed
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout, load_layout
-from fbcl.layouts.resolve import layout_from_config
+from fbcl.layouts.resolve import arena_params, layout_from_config
 from fbcl.world.arena import World
 from fbcl.world.robot import RobotSpec, WorldSpec
 
@@ -88,11 +88,11 @@ def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
     envs = list(cfg.validation.envs or [])
     if not envs:
         raise ConfigError("validation.envs: the validation suite is empty; list at least one layout")
-    suite = load_suite(cfg.validation)
+    suite = load_suite(cfg.validation, **arena_params(cfg))
     known = set(available_layouts())
     validate_curriculum_config(cfg.curriculum, envs, known_layouts=known)
     if cfg.curriculum.kind == "single" and not cfg.curriculum.layouts:
-        layout_from_config(cfg.obstacles)  # the layout it trains in must load and pass its checks
+        layout_from_config(cfg.obstacles, **arena_params(cfg))  # it must load and pass its checks
     if int(cfg.torch_threads) < 0:
         raise ConfigError(f"torch_threads: {cfg.torch_threads} must be >= 0 (0 = torch's default)")
     return suite, robot
@@ -179,10 +179,10 @@ class CurriculumTrainer:
         if entry.origin == "generated":
             return load_layout(entry.path)
         if entry.origin == "run_obstacles":
-            return layout_from_config(self.cfg.obstacles)
+            return layout_from_config(self.cfg.obstacles, **arena_params(self.cfg))
         from fbcl.layouts.suite import resolve_layout_ref
 
-        return resolve_layout_ref(entry.source)
+        return resolve_layout_ref(entry.source, **arena_params(self.cfg))
 
     def _make_layout(self, decision) -> dict[str, Any]:
         from fbcl.layouts.mutate import mutate_layout

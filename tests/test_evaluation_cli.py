@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 import types
 
@@ -11,7 +10,6 @@ import pytest
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from conftest import FBCL, REPO, cli_env
 from fbcl.agents.policy import ConstantPolicy
 from fbcl.commands import validate
 from fbcl.config.loader import load_config
@@ -33,12 +31,10 @@ def mini_file(tmp_path):
     return path
 
 
-def test_validate_cli_writes_the_json_contract(tmp_path, mini_file):
+def test_validate_cli_writes_the_json_contract(tmp_path, mini_file, fbcl_cli):
     out = tmp_path / "val.json"
-    proc = subprocess.run(
-        [FBCL, "validate", "policy=apf", "validation.max_starts=8", f"validation.envs=[t1,{mini_file}]",
-         f"out={out}", f"hydra.run.dir={tmp_path / 'run'}"],
-        cwd=REPO, env=cli_env(), capture_output=True, text=True, timeout=120)
+    proc = fbcl_cli("validate", "policy=apf", "validation.max_starts=8", f"validation.envs=[t1,{mini_file}]",
+                    f"out={out}", f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "success_rate" in proc.stdout and "MINI" in proc.stdout
     payload = json.loads(out.read_text())
@@ -60,7 +56,8 @@ def _no_simulation(monkeypatch):
 
 @pytest.mark.parametrize("overrides, message", [
     (["policy=checkpoint"], r"policy\.path: policy=checkpoint needs a checkpoint"),
-    (["policy=checkpoint", "policy.path=/nonexistent/final.pt"], r"policy\.path: '/nonexistent/final\.pt' is not a file"),
+    (["policy=checkpoint", "policy.path=/nonexistent/final.pt"],
+     r"policy\.path: '/nonexistent/final\.pt' is not a file"),
     (["policy.kind=foo"], r"policy\.kind: 'foo' is not a policy kind; allowed: \['apf', 'checkpoint', 'random'\]"),
     (["out=results.csv"], r"out: 'results\.csv' must end in \.json"),
     (["validation.max_steps=0"], r"validation\.max_steps"),
@@ -88,7 +85,7 @@ def test_checkpoint_policy_goes_through_load_greedy_policy(monkeypatch, tmp_path
     ckpt.write_bytes(b"not really a checkpoint")
     calls = []
 
-    def load_greedy_policy(path_or_uri: str, device: str = "cpu"):
+    def load_greedy_policy(path_or_uri: str, device: str = "cpu", cfg=None):
         calls.append((path_or_uri, device))
         return ConstantPolicy(3, name="fake-dqn")
 

@@ -9,7 +9,9 @@ p_success: ${validation.p_success}  # P_success (Table 3, default from the suite
 n_train: 8
 max_rounds: 50             # rounds (one training round + its validation) at most; null = unlimited
 max_frames: null           # env frames (one robot's control step) of training over the run; null = unlimited
-max_wall_s: null           # seconds of wall time over the run (training + validation, resumed parts summed); null = unlimited
+# seconds of wall time over the run (training + validation, resumed parts summed); null = unlimited.
+# 1800: the CPU profile's target is every V passed within 30 minutes on 2 cores.
+max_wall_s: 1800
 initial: t1                # T1: a conf/obstacles/ name or a layout file (obstacle-free T1, Fig. 3a)
 layouts: []                # unused by feedback (its layouts are generated); must stay empty
 rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay null

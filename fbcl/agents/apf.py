@@ -106,9 +106,9 @@ def check_apf_config(cfg: ApfConfig) -> None:
 
 
 class ApfPolicy:
-    """Batched, memoryless APF controller; see the module docstring for the force model and mapping."""
+    """Batched APF controller; see the module docstring for the force model and the mapping."""
 
-    frames = 3  # accepts the standard stacks; only the newest state is used
+    frames = 3  # the standard stacks: the readings' short memory and the spin test look back in them
 
     def __init__(self, robot: RobotSpec, cfg: ApfConfig | None = None, name: str = "apf") -> None:
         self.cfg = cfg if cfg is not None else ApfConfig()
@@ -138,9 +138,8 @@ class ApfPolicy:
         fx = c.attractive_gain * np.cos(theta)
         fy = c.attractive_gain * np.sin(theta)
         near = np.maximum(rho, c.min_distance)
-        with np.errstate(divide="ignore"):
-            push = np.where(rho < c.influence_distance,
-                            c.repulsive_gain * (1.0 / near - 1.0 / c.influence_distance) / near ** 2, 0.0)
+        push = np.where(rho < c.influence_distance,
+                        c.repulsive_gain * (1.0 / near - 1.0 / c.influence_distance) / near ** 2, 0.0)
         fx -= push @ self._cos
         fy -= push @ self._sin
         return np.arctan2(fy, fx)

@@ -9,7 +9,6 @@ last ``frames`` states oldest first, ``[s_{t-2}, s_{t-1}, s_t]``, exactly as Tor
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
@@ -20,8 +19,6 @@ from omegaconf.errors import OmegaConfBaseException
 from fbcl.config.policy import POLICY_KINDS, ApfConfig, PolicyConfig
 from fbcl.errors import ConfigError
 from fbcl.world.robot import RobotSpec
-
-log = logging.getLogger(__name__)
 
 DEFAULT_FRAMES = 3  # states per stack (the paper stacks three consecutive states)
 
@@ -152,7 +149,7 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
             raise ConfigError(f"policy.kind: 'checkpoint' needs fbcl.agents.checkpoint, which cannot "
                               f"be imported: {exc}") from None
         device = pcfg.device or str(cfg.get("device") or "cpu")
-        policy = load_greedy_policy(pcfg.path, device=device)
+        policy = load_greedy_policy(pcfg.path, device=device, cfg=cfg)  # cfg: tracking URI for runs:/
     if pcfg.name:
         policy.name = pcfg.name
     if not isinstance(policy, Policy):

@@ -13,7 +13,7 @@ from omegaconf import DictConfig
 
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
-from fbcl.layouts.resolve import layout_from_config
+from fbcl.layouts.resolve import arena_params, layout_from_config
 from fbcl.world.arena import World
 from fbcl.world.robot import RobotSpec, WorldSpec
 
@@ -29,7 +29,7 @@ def specs_from_config(cfg: DictConfig, layout: Layout | None = None) -> tuple[Ro
 def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1,
                seed: int | None = None) -> World:
     """A World over ``layout`` (default: the config's ``obstacles``) with the config's physics."""
-    layout = layout if layout is not None else layout_from_config(cfg.obstacles)
+    layout = layout if layout is not None else layout_from_config(cfg.obstacles, **arena_params(cfg))
     robot, world = specs_from_config(cfg, layout)
     return World(robot, world, layout, num_robots, seed=cfg.seed if seed is None else seed)
 

@@ -8,12 +8,13 @@ from typing import Optional
 
 @dataclass
 class StartProtocolConfig:
-    per_side: int = 100  # starts per side of the square (4 sides: 400 starts)
+    per_side: int = 100  # starts per side of the square (4 sides: 400 starts), clockwise from lower-left
     inset: float = 0.1  # m, the square's distance from the walls
-    # What to do with a start that lands in or touching an obstacle: "nearest_free" slides it
-    # along the square's perimeter to the nearest free point (documented in fbcl.layouts.suite).
+    # What to do with a start whose robot disc has less than `clearance` free space:
+    # "nearest_free" slides it along the square's perimeter to the nearest free point (1 mm search,
+    # ties clockwise, heading kept); "error" rejects the layout (fbcl.layouts.suite, docs/layouts.md).
     blocked_rule: str = "nearest_free"
-    clearance: float = 0.005  # m, free space a start must keep around the robot disc
+    clearance: float = 0.005  # m, free space a start must keep around the robot disc (obstacles, walls)
 
 
 @dataclass
@@ -21,8 +22,8 @@ class ValidationConfig:
     name: str = "paper"
     # Ordered layouts: a conf/obstacles/ name, or a layout file path (contains "/" or ends in .yaml)
     envs: list[str] = field(default_factory=list)
-    p_success: float = 0.99  # P_success: a layout passes at success rate >= this
-    seed: int = 0  # seeds the random start headings (never the run seed)
+    p_success: float = 0.99  # P_success (fraction): a layout passes at success rate >= this
+    seed: int = 0  # seeds the random start headings, uniform in [-pi, pi) (never the run seed)
     max_steps: Optional[int] = None  # steps per validation episode; default world.max_steps
     starts: StartProtocolConfig = field(default_factory=StartProtocolConfig)
     max_starts: Optional[int] = None  # use only the first N starts (smoke tests); null = all

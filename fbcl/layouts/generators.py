@@ -29,7 +29,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from fbcl.layouts.checks import TOL, Placer, extent, inner_radius, obstacle_gap, point_distances
+from fbcl.layouts.checks import TOL, Placer, extent, inner_radius, point_distances
 from fbcl.layouts.model import Circle, Layout, LayoutError, Obstacle, Rectangle, _pose, canonical_name
 
 log = logging.getLogger(__name__)
@@ -85,7 +85,8 @@ KINDS: dict[str, dict[str, tuple[str, Any, str]]] = {
     },
     "warehouse": {
         **_COMMON, **_LATTICE_SEED,
-        "shelf": ("pair", _REQUIRED, "m, [length, depth] of one shelf"),
+        "shelf": ("pair", _REQUIRED, "m, [length, depth] of one shelf (each rounded to an even number of "
+                                     "rounding units, so shelf centres stay on the rounding grid)"),
         "rows": ("int", _REQUIRED, "shelf rows"),
         "cols": ("int", _REQUIRED, "shelves per row"),
         "aisle": ("float", _REQUIRED, "m, gap between neighbouring rows"),
@@ -269,10 +270,10 @@ def _precheck(cfg: Mapping[str, Any], name: str, shapes: Sequence[Obstacle], wha
             raise _err(name, f"impossible request: {what}: an obstacle of half extents "
                              f"{[round(v, 4) for v in extent(o)]} m does not fit in the region "
                              f"{cfg.get('region') or [0, 0, w, h]} with wall_gap {cfg.get('wall_gap', 0):g} m")
-    # Oler: the centres sit at least 2 * (smallest inner radius) + min_gap apart in the centre box.
-    smallest = min(shapes, key=inner_radius)
-    bx0, by0, bx1, by1 = _centre_box(cfg, *extent(smallest))
-    d = 2 * inner_radius(smallest) + g
+    # Oler: every centre lies in the box of the smallest extents, and any two sit at least
+    # 2 * (smallest inner radius) + min_gap apart (inner discs are inside the obstacles).
+    bx0, by0, bx1, by1 = _centre_box(cfg, min(extent(o)[0] for o in shapes), min(extent(o)[1] for o in shapes))
+    d = 2 * min(inner_radius(o) for o in shapes) + g
     bound = _oler_bound(bx1 - bx0, by1 - by0, d)
     # Area: the obstacles grown by min_gap/2 are disjoint and lie in the region grown by min_gap/2.
     x0, y0, x1, y1 = cfg.get("region") or (0.0, 0.0, w, h)
@@ -299,8 +300,7 @@ def _place_random(cfg: Mapping[str, Any], name: str, rng: np.random.Generator, s
         tried = 0
         while True:
             if tried >= cfg["max_attempts"]:
-                raise _err(name, f"could not place obstacle {len(placer.obstacles)} ({k + 1} of "
-                                 f"{len(shapes)} of {what}; {shape.to_dict()} without a position) "
+                raise _err(name, f"could not place the {_shape_text(shape)} ({k + 1} of {what}) "
                                  f"after {cfg['max_attempts']} random positions (generator."
                                  f"max_attempts); the request is too dense for random placement: "
                                  f"lower the count or min_gap {cfg.get('min_gap', 0):g} m, enlarge "
@@ -328,6 +328,12 @@ def _place_random(cfg: Mapping[str, Any], name: str, rng: np.random.Generator, s
     return total
 
 
+def _shape_text(o: Obstacle) -> str:
+    if isinstance(o, Circle):
+        return f"circle of radius {o.radius:g} m"
+    return f"rectangle {o.width:g} x {o.height:g} m (yaw {o.yaw:g} rad)"
+
+
 def _declared_gap(g: float) -> float | None:
     return g if g > 0 else None
 
@@ -351,7 +357,9 @@ def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
         raise _err(name, f"generator.radius: rounded to {dec} decimals a radius becomes 0")
     # Largest first: big circles find room while the arena is empty, small ones fill the gaps.
     shapes = [Circle(0.0, 0.0, r) for r in sorted(radii, reverse=True)]
-    what = f"{len(shapes)} circles (radius {min(radii, default=0):g}-{max(radii, default=0):g} m)"
+    lo, hi = min(radii, default=0.0), max(radii, default=0.0)
+    what = f"{len(shapes)} circles (radius {lo:g} m)" if lo == hi else \
+        f"{len(shapes)} circles (radius {lo:g}-{hi:g} m)"
     _precheck(cfg, name, shapes, what)
     base_obstacles: tuple[Obstacle, ...] = ()
     min_gap = _declared_gap(cfg["min_gap"])
@@ -517,4 +525,4 @@ def describe_kinds() -> str:
     return "\n".join(lines)
 
 
-__all__ = ["KINDS", "describe_kinds", "generate", "normalize", "obstacle_gap"]
+__all__ = ["KINDS", "describe_kinds", "generate", "normalize"]

@@ -88,13 +88,16 @@ def draw_layout(ax: Any, layout: Layout, size: Sequence[float] = (2, 2), goal: S
     if title:
         ax.set_title(title, fontsize=8)
     if legend:
-        ax.legend(loc="upper right", fontsize=5, framealpha=0.8)
+        # below the arena, so it hides neither obstacles nor starts
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=3, fontsize=5.5, frameon=False,
+                  handletextpad=0.3, columnspacing=1.0)
     return ax
 
 
 def layout_title(layout: Layout) -> str:
     circles, rects = len(layout.circles), len(layout.rectangles)
-    parts = [f"{circles} circles" if circles else "", f"{rects} rectangles" if rects else ""]
+    parts = [f"{circles} circle{'s' * (circles != 1)}" if circles else "",
+             f"{rects} rectangle{'s' * (rects != 1)}" if rects else ""]
     body = ", ".join(p for p in parts if p) or "no obstacles"
     gap = f", gap ≥ {layout.min_gap * 100:g} cm" if layout.min_gap else ""
     return f"{layout.name}: {body}{gap}"

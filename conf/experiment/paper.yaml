@@ -1,0 +1,28 @@
+# @package _global_
+# The paper's Table 3 (for a GPU or a long CPU run). Values the paper does not give are marked
+# "not in the paper" with the choice made here.
+defaults:
+  - override /agent: paper     # 1024/512/6, lr 1e-3, γ 0.95, batch 1024, replay 1e6, C = 1000, ε_final 0.1
+curriculum:
+  n_train: 4                   # N_env^train
+  p_success: 0.99              # P_success
+  max_rounds: null
+  max_wall_s: null
+validation:
+  p_success: 0.99
+world:
+  max_steps: 1000              # T_step
+  goal_radius: 0.1             # ε_goal
+  reward:
+    progress_weight: 100.0     # ω: not in the paper; 100 (DESIGN.md's pre-study used 100 with γ 0.95)
+agent:
+  eps_init: 1.0                # ε_init: not in the paper (Table 3 leaves it blank)
+  eps_anneal_frames: 400000    # anneal length: not in the paper
+  num_robots: 32               # robots per training world: not in the paper (Webots ran one robot)
+  # M_ep = 40 episodes per round of up to T_step = 1000 steps: at most 40,000 frames per round
+  frames_per_round: 40000
+mutation:
+  sigma_n: 8.0                 # σ_n² = 64
+  sigma_x: 0.1                 # printed σ_x² = 0.1 m², read as a std (see conf/mutation/paper.yaml)
+  sigma_y: 0.1
+  sigma_r: 0.01

@@ -1,0 +1,88 @@
+"""Checkpoints: round trip, weights_only loading, size checks, MLflow artifact URIs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from fbcl.agents.checkpoint import load_greedy_policy
+from fbcl.agents.dqn import DQNAgent, observation_scale
+from fbcl.config.loader import load_config
+from fbcl.errors import ConfigError
+
+
+@pytest.fixture
+def agent():
+    cfg = load_config(["experiment=smoke"])
+    torch.manual_seed(0)
+    return DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+
+
+def test_round_trip_gives_the_same_greedy_actions(agent, tmp_path):
+    path = tmp_path / "agent.pt"
+    agent.save(str(path))
+    policy = load_greedy_policy(str(path))
+    obs = np.random.default_rng(0).uniform(0, 1, (50, 30)).astype(np.float32)
+    assert np.array_equal(policy.act(obs), agent.greedy().act(obs))
+
+
+def test_full_state_restores_optimizer_counters_and_rng(agent, tmp_path):
+    agent.counters.frames, agent.counters.updates = 1234, 56
+    agent.exploration.eps.fill_(0.37)
+    path = tmp_path / "agent.pt"
+    agent.save(str(path))
+    expected = torch.rand(3)  # the RNG draw right after saving
+    cfg = load_config(["experiment=smoke"])
+    other = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    other.load_state_dict(torch.load(path, weights_only=True))
+    assert other.counters.frames == 1234 and other.counters.updates == 56
+    assert other.epsilon == pytest.approx(0.37)
+    assert torch.equal(torch.rand(3), expected)
+    for a, b in zip(agent.loss.parameters(), other.loss.parameters()):
+        assert torch.equal(a, b)
+
+
+def test_missing_checkpoint(tmp_path):
+    with pytest.raises(ConfigError, match="does not exist"):
+        load_greedy_policy(str(tmp_path / "nope.pt"))
+
+
+def test_not_a_checkpoint(tmp_path):
+    path = tmp_path / "junk.pt"
+    path.write_text("hello")
+    with pytest.raises(ConfigError, match="not a loadable checkpoint"):
+        load_greedy_policy(str(path))
+
+
+class _Payload:  # a pickled object: weights_only loading must refuse to run it
+    pass
+
+
+def test_pickled_objects_are_refused(tmp_path):
+    path = tmp_path / "evil.pt"
+    torch.save({"format": "fbcl-dqn-1", "payload": _Payload()}, path)
+    with pytest.raises(ConfigError, match="not a loadable checkpoint"):
+        load_greedy_policy(str(path))
+
+
+def test_mismatched_sizes_are_refused(agent, tmp_path):
+    path = tmp_path / "agent.pt"
+    agent.save(str(path))
+    with pytest.raises(ConfigError, match="takes 30 observations and gives 6 actions.*has 20 and 6"):
+        load_greedy_policy(str(path), obs_dim=20)
+
+
+def test_runs_uri(agent, tmp_path, monkeypatch):
+    import mlflow
+
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
+    path = tmp_path / "agent.pt"
+    agent.save(str(path))
+    mlflow.set_tracking_uri(uri)
+    with mlflow.start_run() as run:
+        mlflow.log_artifact(str(path), "model")
+    policy = load_greedy_policy(f"runs:/{run.info.run_id}/model/agent.pt")
+    obs = np.zeros((4, 30), dtype=np.float32)
+    assert np.array_equal(policy.act(obs), agent.greedy().act(obs))

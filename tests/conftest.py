@@ -16,6 +16,22 @@ REPO = Path(__file__).resolve().parents[1]
 FBCL = str(Path(sys.executable).with_name("fbcl"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _isolated_tracking(tmp_path_factory):
+    """Runs that tests start without naming a store go to a throwaway SQLite store, never outputs/."""
+    store = tmp_path_factory.mktemp("mlflow")
+    patch = pytest.MonkeyPatch()
+    patch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{store}/mlflow.db")
+    yield
+    patch.undo()
+
+
+@pytest.fixture(autouse=True)
+def _work_in_tmp(tmp_path, monkeypatch):
+    """Each test works in its own directory: outputs/ (state, stores) never lands in the checkout."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="session")
 def base_cfg():
     return load_config([])

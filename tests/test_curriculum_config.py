@@ -20,7 +20,10 @@ FILES = {kind: conf_dir() / "curriculum" / f"{kind}.yaml" for kind in KINDS}
 
 
 def schema_merge(path: Path):
-    return OmegaConf.merge(OmegaConf.structured(CurriculumConfig), OmegaConf.load(path))
+    node = OmegaConf.merge(OmegaConf.structured(CurriculumConfig), OmegaConf.load(path))
+    # p_success interpolates the suite's threshold, as it does inside the full config
+    root = OmegaConf.create({"validation": {"p_success": 0.99}, "curriculum": node})
+    return root.curriculum
 
 
 @pytest.mark.parametrize("kind", KINDS)

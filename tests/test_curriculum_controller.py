@@ -153,7 +153,7 @@ def test_out_of_budget_mid_round():
     assert ctrl.out_of_budget(99, 59.0) is None
     assert "max_frames=100" in ctrl.out_of_budget(100, 0.0)
     assert "max_wall_s=60" in ctrl.out_of_budget(0, 60.0)
-    assert make().out_of_budget(10**12, 1e9) is None   # null = unlimited
+    assert make(max_wall_s=None).out_of_budget(10**12, 1e9) is None   # null = unlimited
 
 
 # -- single and fixed ----------------------------------------------------------------------------

@@ -15,6 +15,7 @@ max_wall_s: 1800
 initial: t1                # T1: a conf/obstacles/ name or a layout file (obstacle-free T1, Fig. 3a)
 layouts: []                # unused by feedback (its layouts are generated); must stay empty
 rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay null
-# Restart epsilon-greedy exploration at epsilon_init on a new training layout. true pending the
-# measurement issue 5 asks for (the paper does not say).
-restart_exploration: true
+# Restart epsilon-greedy exploration at epsilon_init on a new training layout (the paper does not
+# say). false: with ε_init 1 and a 50k-frame anneal, each restart spends ~75 s of the 30-minute
+# CPU budget acting at random (docs/results.md).
+restart_exploration: false

@@ -87,11 +87,33 @@ def table(result: SuiteResult) -> str:
                                "success_rate", "wall_s"])
 
 
+def track(cfg: DictConfig, result: SuiteResult, payload: dict[str, Any]) -> str | None:
+    """One MLflow run for this job: val/<ENV>/... metrics (step 0), the JSON and the figures."""
+    import tempfile
+
+    from fbcl.tracking import Tracker
+
+    with Tracker(cfg, command="validate", tags={"fbcl.policy": result.policy}) as tracker:
+        metrics: dict[str, float] = {}
+        for r in result.layouts:
+            metrics[f"val/{r.name}/success_rate"] = r.success_rate
+            for key in ("collision", "timeout", "immobile"):
+                metrics[f"val/{r.name}/{key}_rate"] = r.rate(key)
+        metrics["val/mean_success_rate"] = sum(r.success_rate for r in result.layouts) / len(result.layouts)
+        tracker.log_metrics(metrics, step=0)
+        tracker.log_dict(payload, f"validation/{RESULT_FILE}")
+        with tempfile.TemporaryDirectory() as tmp:
+            write_figures(result, tmp)
+            tracker.log_artifact(tmp, "validation")
+    return tracker.ui_command
+
+
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     json_path, figure_dir = output_target(cfg)
     t0 = time.perf_counter()
     result = run_validation(cfg)
     payload = result.to_dict()
+    ui = track(cfg, result, payload)
     show(f"policy {result.policy} on {result.suite or 'suite'}: {len(result.layouts)} layouts, "
          f"{result.episodes} episodes, {result.robot_steps} robot-steps in {result.wall_s:.1f} s")
     show(table(result))
@@ -101,5 +123,7 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     if figure_dir is not None:
         written = write_figures(result, figure_dir)
         show(f"wrote {len(written)} figures to {figure_dir}")
+    if ui:
+        show(ui)
     log.debug("validate finished in %.2f s", time.perf_counter() - t0)
     return payload

@@ -39,7 +39,7 @@ class CurriculumConfig:
     # ends, hence a finite default, as in conf/curriculum/*.yaml)
     max_rounds: Optional[int] = 50
     max_frames: Optional[int] = None  # env frames (one robot's control step) over the run; null = unlimited
-    max_wall_s: Optional[float] = None  # s, wall time over the run incl. validation and resumed parts; null = unlimited
+    max_wall_s: Optional[float] = 1800.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
     initial: str = "t1"  # feedback: the first training layout T1 (conf/obstacles/ name or file)
     # fixed: the training layouts in order (required); single: [] = the run's obstacles, or [NAME];
     # feedback: must be empty (its layouts are generated).
@@ -49,7 +49,7 @@ class CurriculumConfig:
     rounds_per_layout: Optional[int] = None
     # Whether ε-greedy exploration restarts from ε_init on a new training layout (new_env/advance).
     # True pending measurement (issue 5 asks for the default to be chosen by measurement).
-    restart_exploration: bool = True
+    restart_exploration: bool = False
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))

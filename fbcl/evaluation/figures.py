@@ -46,6 +46,12 @@ def _save(fig: Any, path: str | Path, dpi: int = 120) -> Path:
     return path
 
 
+def _legend_below(ax: Any) -> None:
+    # Below the arena, so it hides neither starts nor obstacles.
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=5, fontsize=7, frameon=False,
+              handletextpad=0.3, columnspacing=1.0)
+
+
 def _draw_layout(ax: Any, result: LayoutResult) -> None:
     from fbcl.layouts.render import draw_layout
 
@@ -65,7 +71,7 @@ def draw_failure_map(ax: Any, result: LayoutResult, show_ends: bool = True) -> N
             ends = np.array([result.trajectories[i][-1] for i in np.flatnonzero(mask)])
             ax.scatter(ends[:, 0], ends[:, 1], c=colour, marker=".", s=12, alpha=0.6, zorder=4)
     ax.set_title(f"{result.name}: success {result.success_rate:.1%} ({counts['success']}/{result.episodes})")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.85, markerscale=1.2)
+    _legend_below(ax)
 
 
 def failure_map(result: LayoutResult, path: str | Path | None = None) -> Any:
@@ -164,7 +170,7 @@ def rollout_figure(layout: Any, starts: np.ndarray, paths: Sequence[np.ndarray],
                    label=(label or "running") if (label or "running") not in labelled else None)
         labelled.add(label or "running")
     ax.set_title(title or layout.name)
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
+    _legend_below(ax)
     if path is not None:
         _save(fig, path)
     return fig

@@ -7,7 +7,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
+from fbcl.world._bullet import pybullet
 import torch
 from omegaconf import DictConfig
 

@@ -31,8 +31,8 @@ from fbcl.agents.training import train_round
 from fbcl.curriculum import CurriculumController, validate_curriculum_config
 from fbcl.curriculum.controller import derive_layout_seed
 from fbcl.errors import ConfigError
-from fbcl.layouts.model import Layout, load_layout
-from fbcl.layouts.resolve import arena_params, layout_from_config
+from fbcl.layouts.model import Layout
+from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
 from fbcl.world.arena import World
 from fbcl.world.robot import RobotSpec, WorldSpec
 
@@ -177,7 +177,7 @@ class CurriculumTrainer:
     def training_layout(self) -> Layout:
         entry = self.controller.current_training_layout
         if entry.origin == "generated":
-            return load_layout(entry.path)
+            return load_layout_file(entry.path)
         if entry.origin == "run_obstacles":
             return layout_from_config(self.cfg.obstacles, **arena_params(self.cfg))
         from fbcl.layouts.suite import resolve_layout_ref

@@ -126,3 +126,18 @@ def test_train_cli_single_layout_smoke(tmp_path, fbcl_cli):
     payload = json.loads(out.read_text())
     assert payload["training_layouts"] == ["T2"] and payload["rounds"] == 1
     assert "final_success_rate" in result.stdout and "mlflow ui --backend-store-uri" in result.stdout
+
+
+def test_multirun_sweep_is_a_parent_run_with_children(tmp_path, fbcl_cli):
+    uri = f"sqlite:///{tmp_path}/mlflow.db"
+    result = fbcl_cli("train", "-m", "experiment=smoke", "seed=0,1", "curriculum.max_rounds=1",
+                      "validation.envs=[v1]", f"logger.tracking_uri={uri}",
+                      f"hydra.sweep.dir={tmp_path}/sweep", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
+    client = _client(tmp_path)
+    runs = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])
+    children = [r for r in runs if "mlflow.parentRunId" in r.data.tags]
+    parents = {r.info.run_id for r in runs} - {r.info.run_id for r in children}
+    assert len(children) == 2 and len(parents) == 1
+    assert {r.data.tags["mlflow.parentRunId"] for r in children} == parents
+    assert sorted(r.data.params["seed"] for r in children) == ["0", "1"]

@@ -203,20 +203,3 @@ def _pose(value: Any, key: str) -> tuple[float, float, float]:
     except (TypeError, ValueError):
         raise LayoutError(f"{key}: {value!r} must be [x m, y m, heading rad]") from None
     return (x, y, h)
-
-
-def load_layout(path: str | Path) -> Layout:
-    """Read a layout file; its name defaults to the file's stem, upper-cased."""
-    path = Path(path)
-    if not path.is_file():
-        raise LayoutError(f"obstacles.file: {str(path)!r} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise LayoutError(f"obstacles.file: {str(path)!r} is not valid YAML: {exc}") from None
-    if data is None:
-        data = {}
-    try:
-        return layout_from_dict(data, name=data.get("name") or path.stem)
-    except LayoutError as exc:
-        raise LayoutError(f"{path}: {exc}") from None

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-import pybullet
+from fbcl.world._bullet import pybullet
 
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Circle, Layout, Rectangle

@@ -1,8 +1,8 @@
 """Wall time of a full validation suite (default: the paper's V1..V9, 400 starts each).
 
-    /work/venv/bin/python benchmarks/bench_validate.py                       # APF
-    /work/venv/bin/python benchmarks/bench_validate.py --checkpoint final.pt # APF and a DQN
-    /work/venv/bin/python benchmarks/bench_validate.py --override validation.max_starts=100
+    python benchmarks/bench_validate.py                       # APF
+    python benchmarks/bench_validate.py --checkpoint final.pt # APF and a DQN
+    python benchmarks/bench_validate.py --override validation.max_starts=100
 
 Prints one JSON object: per policy the suite's wall seconds, episodes/s, robot-steps/s, the time
 spent inside the policy's ``act`` and the per-layout figures; plus the machine. Results go to

@@ -59,6 +59,8 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
             sys.stderr.write(f"fbcl {job}: error: {exc}\n")
             raise SystemExit(2) from None
 
+    # TorchRL logs every storage it creates at INFO on stdout; keep command output readable.
+    logging.getLogger("torchrl").setLevel(logging.WARNING)
     sys.argv = [f"fbcl-{job}", *argv]
     app()
 

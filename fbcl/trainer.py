@@ -127,7 +127,7 @@ class RunState:
         if self.layouts_dir.exists():
             shutil.copytree(self.layouts_dir, tmp / "layouts")
         payload = {"controller": controller.state_dict(), "history": [h.to_dict() for h in history],
-                   "wall_s": wall_s, "numpy_rng": None}
+                   "wall_s": wall_s}
         (tmp / "state.json").write_text(json.dumps(payload))
         old = self.dir.with_name(self.dir.name + ".old")
         if old.exists():
@@ -164,7 +164,6 @@ class CurriculumTrainer:
         self.controller = CurriculumController(cfg.curriculum, list(cfg.validation.envs), run_seed=self.seed,
                                                obstacles=_obstacles_name(cfg))
         torch.manual_seed(self.seed)
-        np.random.seed(self.seed % (2**32))
         scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
         self.agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions,
                               scale=scale, device=str(cfg.device))
@@ -257,6 +256,10 @@ class CurriculumTrainer:
 
     # -------------------------------------------------------------- the loop
     def _resume(self) -> None:
+        if self.tracker.resumed:
+            # Replayed training is deterministic: steps the earlier launch already logged are skipped.
+            last_train = self.tracker.last_step("train/epsilon")
+            self._skip_train_steps_upto = -1 if last_train is None else int(last_train)
         if not (self.tracker.resumed and self.state.exists()):
             if self.cfg.resume:
                 log.info("resume=true: no unfinished run with config hash %s; starting afresh",
@@ -265,8 +268,6 @@ class CurriculumTrainer:
                 shutil.rmtree(self.state.dir)
             return
         self.history, self.wall_before = self.state.load(self.controller, self.agent)
-        last_train = self.tracker.last_step("train/epsilon")
-        self._skip_train_steps_upto = -1 if last_train is None else int(last_train)
         last_round = self.tracker.last_step("curriculum/round") or 0
         for record in self.history:  # records the interrupted launch saved but did not publish
             if record.round > last_round:

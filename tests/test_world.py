@@ -384,3 +384,11 @@ def test_obstacle_outside_arena_is_refused(world_factory):
 def test_malformed_layouts_get_clear_errors(obstacle, message):
     with pytest.raises(LayoutError, match=message):
         layout_from_dict({"name": "BAD", "obstacles": [obstacle]})
+
+
+def test_immobile_reward_only_on_the_immobile_step(world_factory, world_spec):
+    spec = dataclasses.replace(world_spec, immobile_window=3, reward_immobile=-50.0)
+    world = world_factory(spec=spec)
+    world.reset(poses=[[0.5, 0.5, 0.0]])
+    rewards = [world.step([TL]).reward[0] for _ in range(3)]
+    assert rewards == pytest.approx([-1.0, -1.0, -51.0])

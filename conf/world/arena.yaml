@@ -17,6 +17,8 @@ reward:
   step: -1.0              # every step
   safe_state_bonus: 0.0   # per step with no obstacle in sight; the paper used +5 in T2. Off:
                           # with +5 > −1 per step it pays to wander.
+  immobile: 0.0           # on an episode cut as immobile (not in the paper; e.g. -100 to punish
+                          # local minima as hard as collisions)
 immobile:                 # a "local minimum": truncate when stuck
   window: 150             # W, steps without progress
   min_progress: 0.01      # δ, m of goal distance that counts as progress

@@ -323,6 +323,8 @@ class World:
         if spec.safe_state_bonus:
             reward += spec.safe_state_bonus * np.all(self.sensors[idx] >= self.robot.sensor_range, axis=1)
         reward += np.where(reached, spec.reward_goal, 0.0) + np.where(collided, spec.reward_collision, 0.0)
+        if spec.reward_immobile:
+            reward += np.where(immobile, spec.reward_immobile, 0.0)
 
         outcome = np.select([reached, collided, timeout, immobile],
                             [OUTCOME_ID["goal"], OUTCOME_ID["collision"], OUTCOME_ID["timeout"],

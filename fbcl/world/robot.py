@@ -98,6 +98,7 @@ class WorldSpec:
     progress_weight: float
     reward_step: float
     safe_state_bonus: float
+    reward_immobile: float
     immobile_window: int
     immobile_min_progress: float
     sensor_noise_std: float
@@ -132,6 +133,7 @@ class WorldSpec:
                    progress_weight=float(cfg.reward.progress_weight),
                    reward_step=float(cfg.reward.step),
                    safe_state_bonus=float(cfg.reward.safe_state_bonus),
+                   reward_immobile=float(cfg.reward.immobile),
                    immobile_window=int(cfg.immobile.window),
                    immobile_min_progress=float(cfg.immobile.min_progress),
                    sensor_noise_std=float(cfg.noise.sensor_std),

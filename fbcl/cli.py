@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 import sys
 from types import ModuleType
 
@@ -59,7 +60,8 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
             sys.stderr.write(f"fbcl {job}: error: {exc}\n")
             raise SystemExit(2) from None
 
-    # TorchRL logs every storage it creates at INFO on stdout; keep command output readable.
+    # TorchRL logs every storage it creates at INFO on stdout; it reads its level at import.
+    os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
     logging.getLogger("torchrl").setLevel(logging.WARNING)
     sys.argv = [f"fbcl-{job}", *argv]
     app()

@@ -14,7 +14,7 @@ from omegaconf import DictConfig
 from fbcl.commands.common import specs_from_config
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
-from fbcl.world.arena import OBSTACLE_GROUP, World
+from fbcl.world.arena import OBSTACLE_GROUP, World, sensor_rays
 
 log = logging.getLogger(__name__)
 
@@ -31,17 +31,6 @@ class EnvBenchRow:
         return {"robots": self.robots, "robot_steps_per_s": self.robot_steps_per_s,
                 "floor_robot_steps_per_s": self.floor_robot_steps_per_s,
                 "env_step_ms": self.env_step_ms, "floor_step_ms": self.floor_step_ms}
-
-
-def _ray_batch(world: World, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r, reach = world.robot.radius, world.robot.sensor_range
-    angles = poses[:, 2:3] + world.robot.sensor_angles[None, :]
-    cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
-    cx = np.repeat(poses[:, 0], world.robot.n_sensors)
-    cy = np.repeat(poses[:, 1], world.robot.n_sensors)
-    z = np.full(cx.shape, world.robot.sensor_height)
-    return (np.column_stack([cx + r * cos, cy + r * sin, z]),
-            np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]))
 
 
 def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: int,
@@ -69,12 +58,12 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
             if rep == 0:
                 poses_log = poses
         # The floor replays the recorded poses: one rayTestBatch and the exact clearance per step.
-        batches = [_ray_batch(world, p) for p in poses_log]
+        batches = [sensor_rays(robot, p[:, 0], p[:, 1], p[:, 2]) for p in poses_log]
         best_floor = float("inf")
         for _ in range(repeats):
             start = time.perf_counter()
             for (ray_from, ray_to), p in zip(batches, poses_log):
-                pybullet.rayTestBatch(ray_from, ray_to, collisionFilterMask=OBSTACLE_GROUP,
+                pybullet.rayTestBatch(ray_from, ray_to, collisionFilterMask=OBSTACLE_GROUP, numThreads=1,
                                       physicsClientId=world.client)
                 world.clearance(p[:, :2])
             best_floor = min(best_floor, time.perf_counter() - start)

@@ -57,6 +57,22 @@ def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float
     return vertices, indices
 
 
+def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end points (n * n_sensors, 3) of every robot's IR rays, robot-major, e-puck order.
+
+    Each ray leaves the body surface radially and reaches ``sensor_range`` beyond it.
+    """
+    r, reach = robot.radius, robot.sensor_range
+    angles = heading[:, None] + robot.sensor_angles[None, :]
+    cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
+    cx = np.repeat(x, robot.n_sensors)
+    cy = np.repeat(y, robot.n_sensors)
+    z = np.full(cx.shape, robot.sensor_height)
+    return (np.column_stack([cx + r * cos, cy + r * sin, z]),
+            np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]))
+
+
 def circle_segments(radius: float, tolerance: float) -> int:
     """Polygon sides so that the inscribed polygon stays within ``tolerance`` of the circle."""
     if tolerance >= radius:
@@ -92,7 +108,6 @@ class World:
         self.steps_since_progress = np.zeros(n, dtype=np.int64)
         self.done = np.ones(n, dtype=bool)  # nothing has been reset yet
         self.outcome = np.zeros(n, dtype=np.int64)
-        self._ray_z = robot.sensor_height
 
     # ------------------------------------------------------------------ construction
     def _check_layout_fits(self) -> None:
@@ -188,14 +203,8 @@ class World:
 
     def _sense(self, idx: np.ndarray) -> None:
         """Cast every selected robot's IR rays in one rayTestBatch call (split only past Bullet's cap)."""
-        r, reach = self.robot.radius, self.robot.sensor_range
-        angles = self.heading[idx, None] + self.robot.sensor_angles[None, :]
-        cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
-        cx = np.repeat(self.x[idx], self.robot.n_sensors)
-        cy = np.repeat(self.y[idx], self.robot.n_sensors)
-        z = np.full(cx.shape, self._ray_z)
-        starts = np.column_stack([cx + r * cos, cy + r * sin, z])
-        ends = np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z])
+        reach = self.robot.sensor_range
+        starts, ends = sensor_rays(self.robot, self.x[idx], self.y[idx], self.heading[idx])
         fractions = np.empty(starts.shape[0])
         for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
             hits = pybullet.rayTestBatch(starts[lo:lo + _MAX_RAYS_PER_CALL],

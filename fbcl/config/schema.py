@@ -37,8 +37,7 @@ class FbclConfig:
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
-    experiment: Any = None
-    paths: Any = None
+    experiment: Any = None  # the chosen conf/experiment preset (its values land at the top level)
 
 
 def register_configs() -> None:

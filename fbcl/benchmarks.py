@@ -11,7 +11,7 @@ from fbcl.world._bullet import pybullet
 import torch
 from omegaconf import DictConfig
 
-from fbcl.commands.common import specs_from_config
+from fbcl.world.robot import specs_from_config
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
 from fbcl.world.arena import OBSTACLE_GROUP, World, sensor_rays

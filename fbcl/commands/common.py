@@ -15,15 +15,9 @@ from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config
 from fbcl.world.arena import World
-from fbcl.world.robot import RobotSpec, WorldSpec
+from fbcl.world.robot import specs_from_config
 
 log = logging.getLogger(__name__)
-
-
-def specs_from_config(cfg: DictConfig, layout: Layout | None = None) -> tuple[RobotSpec, WorldSpec]:
-    robot = RobotSpec.from_config(cfg.robot)
-    world = WorldSpec.from_config(cfg.world, goal=layout.goal if layout is not None else None)
-    return robot, world
 
 
 def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1,

@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.commands.common import format_table, make_world, output_path, show, specs_from_config, write_json
+from fbcl.commands.common import format_table, make_world, output_path, show, write_json
+from fbcl.world.robot import specs_from_config
 from fbcl.errors import ConfigError
 from fbcl.world.arena import World
 from fbcl.world.robot import OUTCOMES, RobotSpec
@@ -83,7 +84,8 @@ def _scripted(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
 
 def _policy_driven(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
                    ) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
-    from fbcl.agents.policy import FrameStack, check_policy_config, policy_config, policy_frames, policy_from_config
+    from fbcl.agents.policy import check_policy_config, policy_config, policy_from_config
+    from fbcl.evaluation.runner import play
     from fbcl.layouts.resolve import arena_params, layout_from_config
 
     check_policy_config(policy_config(cfg))  # before the layout or a checkpoint loads
@@ -96,22 +98,17 @@ def _policy_driven(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
         spec = dataclasses.replace(spec, max_steps=int(limit))  # the episodes' timeout
     policy = policy_from_config(cfg, robot)
     n = len(starts)
+    trajectories: list[list[dict[str, Any]]] = [[] for _ in range(n)]
     with World(robot, spec, layout, n, seed=cfg.seed) as world:
         world.check_poses(starts, key="rollout.start")
-        obs = world.reset(poses=starts)
-        stack = FrameStack(n, obs.shape[1], policy_frames(policy))
-        stack.reset(np.arange(n), obs)
-        trajectories = [[{**_step_record(world, i, 0.0, False, 0), "action": None}] for i in range(n)]
-        active = np.arange(n)
-        while active.size:
-            actions = np.asarray(policy.act(stack.get(active)), dtype=np.int64)
-            result = world.step(actions, active)
-            done = result.terminated | result.truncated
+        for _, active, actions, result, done in play(world, starts, policy):
+            if result is None:  # the start state
+                for i in active:
+                    trajectories[i].append({**_step_record(world, i, 0.0, False, 0), "action": None})
+                continue
             for k, i in enumerate(active):  # a handful of robots: per-robot records are fine here
                 trajectories[i].append({**_step_record(world, i, result.reward[k], done[k], result.outcome[k]),
                                         "action": robot.action_names[actions[k]]})
-            active, keep = active[~done], ~done
-            stack.push(active, result.observation[keep])
         payload = {"layout": world.layout.name, "policy": policy.name, "steps": trajectories[0]}
     return payload, trajectories, world
 

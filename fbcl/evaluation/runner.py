@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 import numpy as np
 from omegaconf import DictConfig
@@ -24,18 +24,12 @@ from fbcl.agents.policy import FrameStack, Policy, policy_frames
 from fbcl.errors import ConfigError
 from fbcl.evaluation.results import LayoutResult, SuiteResult
 from fbcl.layouts.model import Layout
-from fbcl.world.arena import World
-from fbcl.world.robot import RobotSpec, WorldSpec
+from fbcl.world.arena import StepResult, World
+from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 
 log = logging.getLogger(__name__)
 
 Source = DictConfig | tuple[RobotSpec, WorldSpec] | World
-
-
-def _specs(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec]:
-    robot = RobotSpec.from_config(cfg.robot)
-    world = WorldSpec.from_config(cfg.world, goal=layout.goal)
-    return robot, world
 
 
 def validation_max_steps(cfg: DictConfig) -> int:
@@ -45,6 +39,39 @@ def validation_max_steps(cfg: DictConfig) -> int:
     if steps < 1:
         raise ConfigError(f"validation.max_steps: {value!r} must be an integer >= 1 (steps) or null")
     return steps
+
+
+def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int, np.ndarray, np.ndarray | None,
+                                                                         StepResult | None, np.ndarray | None]]:
+    """Play one episode per start (robots ``0..n-1`` of ``world``) until every one has ended.
+
+    Yields ``(t, active, actions, result, done)`` once for the start state (``t = 0``; actions,
+    result and done are None) and after every batched step, where ``active`` are the robots that
+    moved in that step (indexing ``actions``, ``result`` and ``done``). Robots that finish leave the
+    batch; the policy sees frame stacks exactly as the training env's CatFrames builds them. The
+    one episode loop of validation and policy rollouts.
+    """
+    n = len(starts)
+    idx = np.arange(n)
+    obs = world.reset(idx, starts)
+    stack = FrameStack(n, obs.shape[1], policy_frames(policy))
+    stack.reset(idx, obs)
+    yield 0, idx, None, None, None
+    active, t, limit = idx, 0, world.spec.max_steps
+    while active.size:
+        actions = np.asarray(policy.act(stack.get(active)))
+        if actions.shape != (active.size,):
+            raise ValueError(f"policy {policy.name!r}: act() returned shape {actions.shape} for "
+                             f"{active.size} robots; expected ({active.size},) action indices")
+        result = world.step(actions, active)
+        t += 1
+        done = result.terminated | result.truncated
+        yield t, active, actions, result, done
+        keep = ~done
+        active = active[keep]
+        stack.push(active, result.observation[keep])
+        if t > limit:  # the world's timeout makes this unreachable; guard against a silent hang
+            raise RuntimeError(f"play: episodes ran past max_steps={limit}")
 
 
 def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, policy: Policy, *,
@@ -67,7 +94,7 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
     if own_world:
         if layout is None:
             raise ValueError("evaluate_layout: a layout is needed unless a World is given")
-        robot, spec = _specs(source, layout) if isinstance(source, DictConfig) else source
+        robot, spec = specs_from_config(source, layout) if isinstance(source, DictConfig) else source
         spec = dataclasses.replace(spec, sync_robot_bodies=False,
                                    max_steps=spec.max_steps if max_steps is None else int(max_steps))
         world = World(robot, spec, layout, n, seed=seed)
@@ -83,41 +110,20 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
         layout = world.layout
     try:
         limit = world.spec.max_steps
-        idx = np.arange(n)
         world.check_poses(starts, key=f"{layout.name} starts")
-        obs = world.reset(idx, starts)
-        stack = FrameStack(n, obs.shape[1], policy_frames(policy))
-        stack.reset(idx, obs)
         outcome = np.zeros(n, dtype=np.int64)
         steps = np.zeros(n, dtype=np.int64)
         if keep_trajectories:
             # Preallocated (step, robot) positions; each robot's rows run to its last step.
             path = np.full((limit + 1, n, 2), np.nan, dtype=np.float32)
-            path[0, :, 0], path[0, :, 1] = world.x[:n], world.y[:n]
-        active = idx
-        t = 0
-        while active.size:
-            actions = np.asarray(policy.act(stack.get(active)))
-            if actions.shape != (active.size,):
-                raise ValueError(f"policy {policy.name!r}: act() returned shape {actions.shape} for "
-                                 f"{active.size} robots; expected ({active.size},) action indices")
-            result = world.step(actions, active)
-            t += 1
+        for t, active, _, result, done in play(world, starts, policy):
             if keep_trajectories:
                 path[t, active, 0] = world.x[active]
                 path[t, active, 1] = world.y[active]
-            done = result.terminated | result.truncated
-            if done.any():
+            if result is not None and done.any():
                 finished = active[done]
                 outcome[finished] = result.outcome[done]
                 steps[finished] = t
-                keep = ~done
-                active = active[keep]
-                stack.push(active, result.observation[keep])
-            else:
-                stack.push(active, result.observation)
-            if t > limit:  # the world's timeout makes this unreachable; guard against a silent hang
-                raise RuntimeError(f"evaluate_layout: episodes ran past max_steps={limit}")
         trajectories = None
         if keep_trajectories:
             trajectories = [np.ascontiguousarray(path[: steps[i] + 1, i]) for i in range(n)]
@@ -198,4 +204,4 @@ def evaluate_suite(cfg: DictConfig, policy: Policy, layouts: Sequence[Layout] | 
                        planned=[layout.name for layout in layouts])
 
 
-__all__ = ["evaluate_layout", "evaluate_suite", "validation_max_steps"]
+__all__ = ["evaluate_layout", "evaluate_suite", "play", "validation_max_steps"]

@@ -145,3 +145,9 @@ class WorldSpec:
     @property
     def max_goal_distance(self) -> float:
         return math.hypot(*self.size)
+
+
+def specs_from_config(cfg: Any, layout: Any = None) -> tuple[RobotSpec, WorldSpec]:
+    """The robot and world specs of a full config; a layout's own goal overrides ``world.goal``."""
+    goal = getattr(layout, "goal", None) if layout is not None else None
+    return RobotSpec.from_config(cfg.robot), WorldSpec.from_config(cfg.world, goal=goal)

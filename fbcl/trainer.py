@@ -15,16 +15,15 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round

@@ -32,6 +32,18 @@ def _work_in_tmp(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
 
 
+@pytest.fixture
+def no_mlflow_env(monkeypatch):
+    """No MLflow store or run inherited from the environment; no run left active afterwards."""
+    import mlflow
+
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    monkeypatch.delenv("MLFLOW_RUN_ID", raising=False)
+    yield
+    while mlflow.active_run() is not None:
+        mlflow.end_run()
+
+
 @pytest.fixture(scope="session")
 def base_cfg():
     return load_config([])

@@ -7,7 +7,9 @@ import os
 import signal
 from pathlib import Path
 
+import mlflow
 import pytest
+from mlflow import MlflowClient
 from omegaconf import OmegaConf, open_dict
 
 from fbcl.config.loader import load_config
@@ -19,21 +21,11 @@ from fbcl.tracking import (
     find_resumable_run, logger_config, resolve_artifact_uri, resolve_tracking_uri,
 )
 
-mlflow = pytest.importorskip("mlflow")
-from mlflow import MlflowClient  # noqa: E402
-
 DECISIONS = "curriculum/decisions.jsonl"
 
 
-@pytest.fixture(autouse=True)
-def _clean_env(monkeypatch, tmp_path):
-    # no test may touch a real store or inherit a run from the environment
-    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
-    monkeypatch.delenv("MLFLOW_RUN_ID", raising=False)
-    monkeypatch.chdir(tmp_path)
-    yield
-    while mlflow.active_run() is not None:
-        mlflow.end_run()
+# no test may touch a real store or inherit a run from the environment
+pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
 
 @pytest.fixture(scope="module")

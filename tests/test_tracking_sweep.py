@@ -8,29 +8,26 @@ import sys
 import textwrap
 from pathlib import Path
 
+import mlflow
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
+from mlflow import MlflowClient
 from omegaconf import open_dict
 
 from fbcl.config.loader import conf_dir
 from fbcl.config.schema import register_configs
 from fbcl.tracking import TAG_PARENT, TAG_ROLE, TAG_SWEEP_DIR, Tracker
 
-mlflow = pytest.importorskip("mlflow")
-from mlflow import MlflowClient  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
 
 @pytest.fixture(autouse=True)
-def _clean(monkeypatch, tmp_path):
-    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
-    monkeypatch.delenv("MLFLOW_RUN_ID", raising=False)
-    monkeypatch.chdir(tmp_path)
+def _no_hydra_job_left():
     yield
     HydraConfig.instance().cfg = None
-    while mlflow.active_run() is not None:
-        mlflow.end_run()
 
 
 @pytest.fixture(scope="module")

@@ -368,7 +368,7 @@ class Placer:
             return f"non-positive size {sizes}"
         margin = wall_gap(o, self.size)
         if margin < self.wall_gap - TOL:
-            return (f"leaves the arena" if margin < -TOL else
+            return ("leaves the arena" if margin < -TOL else
                     f"{margin:.4f} m from a wall < wall_gap {self.wall_gap:g} m")
         x0, y0, x1, y1 = self.region
         ex, ey = extent(o)

@@ -9,6 +9,10 @@ batch_size: 256             # transitions per gradient step
 replay_size: 200000         # transitions
 target_update_interval: 500 # C, optimizer steps between hard target updates
 double_dqn: true
+dueling: false              # Q = V + A - mean(A) heads on a shared trunk
+n_step: 1                   # steps per return before bootstrapping (gamma^n on the bootstrap)
+target_update: hard         # hard (copy every target_update_interval steps) | soft (Polyak)
+tau: 0.005                  # soft updates: target <- (1 - tau) target + tau online, per optimizer step
 loss: l2                    # l2 | smooth_l1
 grad_clip: 10.0             # max gradient norm, 0 = off
 eps_init: 1.0               # ε at the start (the paper does not give ε_init)

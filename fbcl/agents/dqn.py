@@ -1,4 +1,6 @@
-"""A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, HardUpdate, replay.
+"""A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, Hard/SoftUpdate, replay.
+
+Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets.
 
 The env emits SI units; the network's first layer normalizes them (distance by the arena
 diagonal, bearing by π, IR readings by their range), so checkpoints carry their normalization.
@@ -19,7 +21,7 @@ from tensordict.nn import TensorDictSequential
 from torch import nn
 from torchrl.data import Categorical, LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.modules import MLP, EGreedyModule, QValueActor
-from torchrl.objectives import DQNLoss, HardUpdate
+from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate
 
 from fbcl.envs import FRAMES, STACK_KEY
 from fbcl.errors import ConfigError
@@ -29,6 +31,7 @@ log = logging.getLogger(__name__)
 _ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
 _REPLAY_KEYS = [STACK_KEY, "action", ("next", STACK_KEY), ("next", "reward"), ("next", "done"),
                 ("next", "terminated")]
+_TARGET_UPDATES = ("hard", "soft")
 
 
 def check_agent_config(agent: Any) -> None:
@@ -59,6 +62,13 @@ def check_agent_config(agent: Any) -> None:
         raise ConfigError(f"agent.kind: {agent.kind!r}; allowed: ['dqn']")
     if int(agent.warmup_frames) < 0:
         raise ConfigError(f"agent.warmup_frames: {agent.warmup_frames} must be >= 0")
+    n_step = agent.get("n_step", 1)
+    if isinstance(n_step, bool) or not isinstance(n_step, int) or n_step < 1:
+        raise ConfigError(f"agent.n_step: {n_step!r} must be an integer >= 1")
+    if agent.get("target_update", "hard") not in _TARGET_UPDATES:
+        raise ConfigError(f"agent.target_update: {agent.target_update!r}; allowed: {list(_TARGET_UPDATES)}")
+    if not 0.0 < float(agent.get("tau", 0.005)) <= 1.0:
+        raise ConfigError(f"agent.tau: {agent.tau} must lie in (0, 1]")
 
 
 class ObservationScale(nn.Module):
@@ -77,11 +87,83 @@ def observation_scale(max_goal_distance: float, sensor_range: float, n_sensors: 
     return torch.tensor(one * FRAMES)
 
 
+class DuelingHead(nn.Module):
+    """Q(s, a) = V(s) + A(s, a) − mean_a A(s, a) over a shared MLP trunk (Wang et al., 2016)."""
+
+    def __init__(self, in_features: int, n_actions: int, hidden: list[int], activation: str) -> None:
+        super().__init__()
+        act = _ACTIVATIONS[activation]
+        self.trunk = MLP(in_features=in_features, out_features=hidden[-1], num_cells=list(hidden[:-1]),
+                         activation_class=act, activate_last_layer=True)
+        self.value = nn.Linear(hidden[-1], 1)
+        self.advantage = nn.Linear(hidden[-1], n_actions)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        h = self.trunk(x)
+        advantage = self.advantage(h)
+        return self.value(h) + advantage - advantage.mean(dim=-1, keepdim=True)
+
+
 def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation: str,
-                    scale: torch.Tensor) -> nn.Module:
-    return nn.Sequential(ObservationScale(scale),
-                         MLP(in_features=obs_dim, out_features=n_actions, num_cells=list(hidden),
-                             activation_class=_ACTIVATIONS[activation]))
+                    scale: torch.Tensor, dueling: bool = False) -> nn.Module:
+    if dueling:
+        head: nn.Module = DuelingHead(obs_dim, n_actions, list(hidden), activation)
+    else:
+        head = MLP(in_features=obs_dim, out_features=n_actions, num_cells=list(hidden),
+                   activation_class=_ACTIVATIONS[activation])
+    return nn.Sequential(ObservationScale(scale), head)
+
+
+class NStepAccumulator:
+    """Turns [robots, time] collector batches into n-step transitions, across batch boundaries.
+
+    A transition from step t carries R = Σ_{k<m} γ^k r_{t+k}, the observation after step t+m−1, that
+    step's done/terminated flags and ``steps_to_next_obs`` = m (TorchRL's TD(0) estimator then
+    discounts the bootstrap by γ^m). m = n, or less where the episode ends within n steps. The last
+    n−1 steps of a batch wait for the next batch; :meth:`flush` emits them with the steps they have
+    (a shorter return, still a correct bootstrap) when a round ends.
+    """
+
+    def __init__(self, n_step: int, gamma: float) -> None:
+        self.n_step, self.gamma = int(n_step), float(gamma)
+        self._tail: TensorDictBase | None = None
+
+    def __call__(self, batch: TensorDictBase) -> TensorDictBase | None:
+        window = batch if self._tail is None else torch.cat([self._tail, batch], dim=-1)
+        ready = window.shape[-1] - (self.n_step - 1)
+        self._tail = window[..., max(ready, 0):].clone()
+        return self._transitions(window, max(ready, 0)) if ready > 0 else None
+
+    def flush(self) -> TensorDictBase | None:
+        tail, self._tail = self._tail, None
+        return None if tail is None or tail.shape[-1] == 0 else self._transitions(tail, tail.shape[-1])
+
+    def _transitions(self, window: TensorDictBase, count: int) -> TensorDictBase:
+        reward = window.get(("next", "reward"))  # [N, L, 1]
+        done = window.get(("next", "done"))
+        length = window.shape[-1]
+        total = torch.zeros_like(reward[:, :count])
+        steps = torch.zeros_like(total, dtype=torch.int64)
+        alive = torch.ones_like(total, dtype=torch.bool)
+        for k in range(self.n_step):
+            idx = torch.arange(count) + k
+            valid = idx < length  # flush: fewer steps are left
+            idx = idx.clamp_max(length - 1)
+            take = alive & valid.view(1, -1, 1)
+            total = total + take * (self.gamma ** k) * reward[:, idx]
+            steps = steps + take
+            alive = take & ~done[:, idx]
+        last = (torch.arange(count).view(1, -1, 1) + steps - 1).squeeze(-1)  # [N, count]
+        head = window[:, :count]
+        nxt = window.get("next")
+        gathered = nxt.select(STACK_KEY, "done", "terminated").apply(
+            lambda x: torch.gather(x, 1, last.view(*last.shape, *([1] * (x.ndim - 2))).expand(-1, -1, *x.shape[2:])),
+            batch_size=last.shape)
+        out = head.select(STACK_KEY, "action")
+        out.set("next", gathered)
+        out.set(("next", "reward"), total)
+        out.set("steps_to_next_obs", steps)
+        return out
 
 
 @dataclass
@@ -109,7 +191,7 @@ class DQNAgent:
         self.obs_dim, self.n_actions = obs_dim, n_actions
         self.device = torch.device(device)
         self.q_network = build_q_network(obs_dim, n_actions, list(agent_cfg.hidden), agent_cfg.activation,
-                                         scale).to(self.device)
+                                         scale, dueling=bool(agent_cfg.get("dueling", False))).to(self.device)
         spec = Categorical(n_actions, device=self.device)
         self.actor = QValueActor(self.q_network, in_keys=[STACK_KEY], spec=spec)
         self.exploration = EGreedyModule(spec, eps_init=float(agent_cfg.eps_init),
@@ -119,7 +201,11 @@ class DQNAgent:
         self.loss = DQNLoss(self.actor, loss_function=agent_cfg.loss, delay_value=True,
                             double_dqn=bool(agent_cfg.double_dqn))
         self.loss.make_value_estimator(gamma=float(agent_cfg.gamma))
-        self.target_updater = HardUpdate(self.loss, value_network_update_interval=int(agent_cfg.target_update_interval))
+        if agent_cfg.get("target_update", "hard") == "soft":
+            self.target_updater = SoftUpdate(self.loss, tau=float(agent_cfg.tau))
+        else:
+            self.target_updater = HardUpdate(self.loss, value_network_update_interval=int(agent_cfg.target_update_interval))
+        self.n_step = NStepAccumulator(int(agent_cfg.get("n_step", 1)), float(agent_cfg.gamma))
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=float(agent_cfg.lr))
         self.replay = self._new_replay()
         self.counters = Counters()
@@ -142,12 +228,27 @@ class DQNAgent:
 
     # ------------------------------------------------------------------ learning
     def observe(self, batch: TensorDictBase) -> None:
-        """Store a collector batch (any batch shape) as flat transitions with scaled rewards."""
-        flat = batch.select(*_REPLAY_KEYS).reshape(-1)
-        flat.set(("next", "reward"), flat.get(("next", "reward")) * float(self.cfg.reward_scale))
-        self.replay.extend(flat)
-        self.exploration.step(flat.numel())
-        self.counters.frames += flat.numel()
+        """Store a [robots, time] collector batch as flat transitions with scaled rewards.
+
+        With ``agent.n_step`` > 1 the transitions are n-step ones (:class:`NStepAccumulator`); call
+        :meth:`end_of_data` when the data stream stops (a round ends) to store the waiting steps.
+        """
+        data = batch.select(*_REPLAY_KEYS)
+        data.set(("next", "reward"), data.get(("next", "reward")) * float(self.cfg.reward_scale))
+        self.exploration.step(data.numel())
+        self.counters.frames += data.numel()
+        if self.n_step.n_step > 1:
+            self._store(self.n_step(data))
+        else:
+            self._store(data)
+
+    def end_of_data(self) -> None:
+        """The collector stopped: store the n-step transitions still waiting for later steps."""
+        self._store(self.n_step.flush())
+
+    def _store(self, data: TensorDictBase | None) -> None:
+        if data is not None and data.numel():
+            self.replay.extend(data.reshape(-1))
 
     def ready(self) -> bool:
         return len(self.replay) >= max(int(self.cfg.warmup_frames), int(self.cfg.batch_size))
@@ -181,7 +282,7 @@ class DQNAgent:
             "q_network": self.q_network.state_dict(),
             "loss": self.loss.state_dict(),  # online and target parameters
             "optimizer": self.optimizer.state_dict(),
-            "target_updater_counter": int(self.target_updater.counter),
+            "target_updater_counter": int(getattr(self.target_updater, "counter", 0)),
             "epsilon": self.epsilon,
             "counters": self.counters.to_dict(),
             "torch_rng": torch.get_rng_state(),
@@ -192,7 +293,8 @@ class DQNAgent:
         self.q_network.load_state_dict(state["q_network"])
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
-        self.target_updater.counter = int(state.get("target_updater_counter", 0))
+        if hasattr(self.target_updater, "counter"):
+            self.target_updater.counter = int(state.get("target_updater_counter", 0))
         self.exploration.eps.copy_(torch.tensor(float(state["epsilon"])))
         self.counters = Counters(**state["counters"])
         torch.set_rng_state(state["torch_rng"])

@@ -105,6 +105,7 @@ def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
                 log.info("%s: a budget ran out after %d frames; ending the round", label, stats.frames)
                 break
     finally:
+        agent.end_of_data()  # n-step transitions still waiting for later steps
         collector.shutdown()
         progress.close()
         env.close()  # closes the world too

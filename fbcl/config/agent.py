@@ -16,6 +16,10 @@ class AgentConfig:
     replay_size: int = 200_000  # transitions kept (LazyTensorStorage)
     target_update_interval: int = 500  # C: optimizer steps between hard target copies
     double_dqn: bool = True  # action chosen by the online net, valued by the target net
+    dueling: bool = False  # Q = V + A − mean(A): a value and an advantage head on a shared trunk
+    n_step: int = 1  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
+    target_update: str = "hard"  # hard (copy every C steps) | soft (Polyak, tau per step)
+    tau: float = 0.005  # soft target update: target ← (1 − tau)·target + tau·online, per optimizer step
     loss: str = "l2"  # l2 | smooth_l1
     grad_clip: float = 10.0  # max gradient norm (0 = off)
     eps_init: float = 1.0  # ε at the start of training (and of a new layout, if restarted)

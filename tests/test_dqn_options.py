@@ -1,0 +1,135 @@
+"""The DQN's options: n-step returns (against hand sums), the dueling head, soft targets, bad values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from fbcl.agents.checkpoint import load_greedy_policy
+from fbcl.agents.dqn import DQNAgent, NStepAccumulator, observation_scale
+from fbcl.config.loader import load_config
+from fbcl.envs import STACK_KEY
+from fbcl.errors import ConfigError
+
+GAMMA = 0.9
+
+
+def collector_batch(rewards: list[list[float]], dones: list[list[bool]], start: int = 0,
+                    terminated: list[list[bool]] | None = None) -> TensorDict:
+    """A [robots, time] batch whose observation stack at step t is filled with the step number."""
+    n, t = len(rewards), len(rewards[0])
+    steps = torch.arange(start, start + t, dtype=torch.float32).expand(n, t)
+    obs = steps.unsqueeze(-1).expand(n, t, 30).clone()
+    done = torch.tensor(dones).unsqueeze(-1)
+    term = done.clone() if terminated is None else torch.tensor(terminated).unsqueeze(-1)
+    return TensorDict({
+        STACK_KEY: obs, "action": torch.zeros(n, t, dtype=torch.int64),
+        "next": TensorDict({STACK_KEY: obs + 1, "reward": torch.tensor(rewards).unsqueeze(-1),
+                            "done": done, "terminated": term}, batch_size=[n, t]),
+    }, batch_size=[n, t])
+
+
+def test_n_step_sums_rewards_and_points_at_the_observation_n_steps_later():
+    acc = NStepAccumulator(3, GAMMA)
+    out = acc(collector_batch([[1.0, 2.0, 3.0, 4.0, 5.0]], [[False] * 5]))
+    # steps 0..2 have their three steps; steps 3 and 4 wait for the next batch
+    assert out.shape == (1, 3)
+    expected = [1 + GAMMA * 2 + GAMMA**2 * 3, 2 + GAMMA * 3 + GAMMA**2 * 4, 3 + GAMMA * 4 + GAMMA**2 * 5]
+    assert out["next", "reward"].squeeze(-1)[0].tolist() == pytest.approx(expected)
+    assert out["steps_to_next_obs"].squeeze(-1)[0].tolist() == [3, 3, 3]
+    # the bootstrap observation is the one after step t+2
+    assert out["next", STACK_KEY][0, :, 0].tolist() == [3.0, 4.0, 5.0]
+    assert out[STACK_KEY][0, :, 0].tolist() == [0.0, 1.0, 2.0]
+
+
+def test_n_step_carries_steps_across_batches_and_flushes_shorter_returns():
+    acc = NStepAccumulator(3, GAMMA)
+    acc(collector_batch([[1.0, 2.0, 3.0, 4.0]], [[False] * 4]))
+    out = acc(collector_batch([[5.0, 6.0]], [[False] * 2], start=4))
+    assert out[STACK_KEY][0, :, 0].tolist() == [2.0, 3.0]  # steps 2 and 3 completed by this batch
+    assert out["next", "reward"][0, 1, 0].item() == pytest.approx(4 + GAMMA * 5 + GAMMA**2 * 6)
+    rest = acc.flush()
+    assert rest[STACK_KEY][0, :, 0].tolist() == [4.0, 5.0]
+    assert rest["steps_to_next_obs"].squeeze(-1)[0].tolist() == [2, 1]
+    assert rest["next", "reward"].squeeze(-1)[0].tolist() == pytest.approx([5 + GAMMA * 6, 6.0])
+    assert acc.flush() is None
+
+
+def test_n_step_stops_at_the_end_of_an_episode():
+    # robot 0 terminates at step 1 (a collision); robot 1 is truncated at step 2 (bootstraps)
+    batch = collector_batch([[1.0, -100.0, 7.0, 8.0, 9.0], [1.0, 1.0, 1.0, 5.0, 5.0]],
+                            [[False, True, False, False, False], [False, False, True, False, False]],
+                            terminated=[[False, True, False, False, False], [False] * 5])
+    out = NStepAccumulator(3, GAMMA)(batch)
+    assert out["steps_to_next_obs"].squeeze(-1).tolist() == [[2, 1, 3], [3, 2, 1]]
+    assert out["next", "reward"][0, 0, 0].item() == pytest.approx(1 + GAMMA * -100)
+    assert out["next", "terminated"].squeeze(-1).tolist() == [[True, True, False], [False, False, False]]
+    assert out["next", "done"].squeeze(-1).tolist() == [[True, True, False], [True, True, True]]
+    assert out["next", STACK_KEY][1, :, 0].tolist() == [3.0, 3.0, 3.0]  # all end at the truncation
+
+
+def test_one_step_agent_stores_the_batch_as_it_is():
+    cfg = load_config(["experiment=smoke"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[100.0, 200.0]], [[False, False]]))
+    assert len(agent.replay) == 2
+    stored = agent.replay[:]
+    assert stored["next", "reward"].squeeze(-1).tolist() == pytest.approx([1.0, 2.0])  # scaled by 1/100
+    assert "steps_to_next_obs" not in stored.keys()
+
+
+def test_n_step_agent_learns_from_stored_returns():
+    cfg = load_config(["experiment=smoke", "agent.n_step=3", "agent.batch_size=4", "agent.warmup_frames=0"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))
+    assert len(agent.replay) == 4 and agent.counters.frames == 8
+    agent.end_of_data()
+    assert len(agent.replay) == 8
+    losses = agent.update(2)
+    assert len(losses) == 2 and all(np.isfinite(losses))
+
+
+def test_dueling_network_round_trips_through_a_checkpoint(tmp_path):
+    cfg = load_config(["experiment=smoke", "agent.dueling=true"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    obs = torch.rand(5, 30)
+    q = agent.q_network(obs)
+    head = agent.q_network[1]
+    advantage = head.advantage(head.trunk(obs * agent.q_network[0].scale))
+    # Q minus the state value is the advantage with its mean taken out
+    centred = q - head.value(head.trunk(obs * agent.q_network[0].scale))
+    assert torch.allclose(centred, advantage - advantage.mean(-1, keepdim=True), atol=1e-6)
+    agent.save(str(tmp_path / "a.pt"))
+    policy = load_greedy_policy(str(tmp_path / "a.pt"))
+    assert np.array_equal(policy.act(obs.numpy()), agent.greedy().act(obs.numpy()))
+
+
+def test_soft_target_moves_by_tau_per_update():
+    cfg = load_config(["experiment=smoke", "agent.target_update=soft", "agent.tau=0.5",
+                       "agent.batch_size=4", "agent.warmup_frames=0"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))
+    online = {k: v.clone() for k, v in agent.loss.value_network_params.flatten_keys().items()}
+    target_before = {k: v.clone() for k, v in agent.loss.target_value_network_params.flatten_keys().items()}
+    agent.update(1)
+    online_after = dict(agent.loss.value_network_params.flatten_keys().items())
+    for key, target in agent.loss.target_value_network_params.flatten_keys().items():
+        expected = 0.5 * target_before[key] + 0.5 * online_after[key]
+        assert torch.allclose(target, expected, atol=1e-6), key
+    assert any(not torch.equal(online[k], online_after[k]) for k in online)
+
+
+@pytest.mark.parametrize("override, message", [
+    ("agent.n_step=0", "agent.n_step"),
+    ("agent.target_update=polyak", "agent.target_update"),
+    ("agent.tau=0", "agent.tau"),
+    ("agent.tau=1.5", "agent.tau"),
+])
+def test_bad_options_are_refused(override, message):
+    cfg = load_config(["experiment=smoke", override])
+    with pytest.raises(ConfigError, match=message):
+        DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))

@@ -1,5 +1,5 @@
-# The CPU default: a double DQN sized to learn on 2 cores in minutes (DESIGN.md pre-study:
-# 256x256, batch 256, Adam 1e-3, 8 updates per 32 frames, rewards / 100, γ 0.99).
+# The CPU default: a double DQN with 5-step returns, sized to learn on 2 cores in minutes
+# (docs/results.md has the ablations behind each choice marked "measured").
 kind: dqn
 hidden: [256, 256]          # units per hidden layer
 activation: relu
@@ -10,18 +10,23 @@ replay_size: 200000         # transitions
 target_update_interval: 500 # C, optimizer steps between hard target updates
 double_dqn: true
 dueling: false              # Q = V + A - mean(A) heads on a shared trunk
-n_step: 1                   # steps per return before bootstrapping (gamma^n on the bootstrap)
+n_step: 5                   # steps per return before bootstrapping (gamma^n on the bootstrap); measured:
+                            # 4 rounds, seed 0: mean V1..V9 0.33 (n=1, 8 rounds), 0.54 (3), 0.64 (5), 0.61 (10)
 target_update: hard         # hard (copy every target_update_interval steps) | soft (Polyak)
 tau: 0.005                  # soft updates: target <- (1 - tau) target + tau online, per optimizer step
 loss: l2                    # l2 | smooth_l1
 grad_clip: 10.0             # max gradient norm, 0 = off
 eps_init: 1.0               # ε at the start (the paper does not give ε_init)
 eps_final: 0.1              # paper Table 3
-eps_anneal_frames: 50000    # env frames of linear annealing
+eps_anneal_frames: 200000   # env frames of linear annealing (1.25 rounds)
 reward_scale: 0.01          # rewards x 1/100 for learning (±100 terminal rewards become ±1)
-num_robots: 32              # robots per training world
-frames_per_batch: 128       # env frames per collector batch (multiple of num_robots)
-updates_per_batch: 32       # gradient steps per batch: 0.25 updates per frame
+# 128 robots, 32 updates per 512 frames: 1/16 update per frame. Updates, not physics, set the pace,
+# so 4x the robots gives 4x the frames in about the same wall time; measured (n=5, 4 rounds,
+# seed 0): mean 0.64 with 32 robots and 0.25 updates per frame, 0.78 with 128 and 1/16, 0.69 with
+# 256 and 1/32.
+num_robots: 128             # robots per training world
+frames_per_batch: 512       # env frames per collector batch (multiple of num_robots)
+updates_per_batch: 32       # gradient steps per batch
 warmup_frames: 2000         # frames before the first gradient step
-frames_per_round: 40000     # env frames per curriculum round
+frames_per_round: 160000    # env frames per curriculum round (about 40 s on 2 cores)
 keep_replay_across_layouts: true

@@ -4,14 +4,15 @@
 kind: feedback
 p_success: ${validation.p_success}  # P_success (Table 3, default from the suite): a V passes at success rate (fraction of its starts) >= this
 # N_train: training layouts at most, T1 included, retrains not counted. The paper (Table 3,
-# experiment=paper) uses 4; the CPU profile trains less per round, so feedback may ask for more
-# layouts before every V passes: 8 (twice the paper's) leaves headroom and still bounds the run.
-n_train: 8
+# experiment=paper) uses 4. The CPU profile's rounds take about 40 s, so 30 minutes hold some 40
+# rounds: 30 layouts leave the wall budget as the one that binds.
+n_train: 30
 max_rounds: 50             # rounds (one training round + its validation) at most; null = unlimited
 max_frames: null           # env frames (one robot's control step) of training over the run; null = unlimited
 # seconds of wall time over the run (training + validation, resumed parts summed); null = unlimited.
-# 1800: the CPU profile's target is every V passed within 30 minutes on 2 cores.
-max_wall_s: 1800
+# The CPU profile's target is every V passed within 30 minutes on 2 cores: 1740 s stops training
+# one minute early, so the last round's validation and the final pass (about 15 s) fit in 1800 s.
+max_wall_s: 1740
 initial: t1                # T1: a conf/obstacles/ name or a layout file (obstacle-free T1, Fig. 3a)
 layouts: []                # unused by feedback (its layouts are generated); must stay empty
 rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay null

@@ -17,18 +17,18 @@ class AgentConfig:
     target_update_interval: int = 500  # C: optimizer steps between hard target copies
     double_dqn: bool = True  # action chosen by the online net, valued by the target net
     dueling: bool = False  # Q = V + A − mean(A): a value and an advantage head on a shared trunk
-    n_step: int = 1  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
+    n_step: int = 5  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
     target_update: str = "hard"  # hard (copy every C steps) | soft (Polyak, tau per step)
     tau: float = 0.005  # soft target update: target ← (1 − tau)·target + tau·online, per optimizer step
     loss: str = "l2"  # l2 | smooth_l1
     grad_clip: float = 10.0  # max gradient norm (0 = off)
     eps_init: float = 1.0  # ε at the start of training (and of a new layout, if restarted)
     eps_final: float = 0.1  # ε after annealing (paper Table 3)
-    eps_anneal_frames: int = 50_000  # env frames over which ε falls linearly
+    eps_anneal_frames: int = 200_000  # env frames over which ε falls linearly
     reward_scale: float = 0.01  # rewards are multiplied by this before learning
-    num_robots: int = 32  # robots per training world (one batched env)
-    frames_per_batch: int = 128  # env frames per collector batch (a multiple of num_robots)
+    num_robots: int = 128  # robots per training world (one batched env)
+    frames_per_batch: int = 512  # env frames per collector batch (a multiple of num_robots)
     updates_per_batch: int = 32  # gradient steps after each collector batch
     warmup_frames: int = 2_000  # frames collected before the first gradient step
-    frames_per_round: int = 40_000  # env frames of training per curriculum round
+    frames_per_round: int = 160_000  # env frames of training per curriculum round
     keep_replay_across_layouts: bool = True  # keep old layouts' transitions when the layout changes

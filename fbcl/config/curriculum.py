@@ -34,12 +34,12 @@ class CurriculumConfig:
     p_success: float = 0.99
     # N_train: most training layouts a run may use, the first one included, retrains not counted
     # (paper Table 3: 4). A new layout that would be number n_train + 1 ends the run ("budget").
-    n_train: int = 8
+    n_train: int = 30
     # rounds (train, then validate) at most; null = unlimited (a run that keeps retraining never
     # ends, hence a finite default, as in conf/curriculum/*.yaml)
     max_rounds: Optional[int] = 50
     max_frames: Optional[int] = None  # env frames (one robot's control step) over the run; null = unlimited
-    max_wall_s: Optional[float] = 1800.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
+    max_wall_s: Optional[float] = 1740.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
     initial: str = "t1"  # feedback: the first training layout T1 (conf/obstacles/ name or file)
     # fixed: the training layouts in order (required); single: [] = the run's obstacles, or [NAME];
     # feedback: must be empty (its layouts are generated).

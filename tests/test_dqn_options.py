@@ -71,7 +71,7 @@ def test_n_step_stops_at_the_end_of_an_episode():
 
 
 def test_one_step_agent_stores_the_batch_as_it_is():
-    cfg = load_config(["experiment=smoke"])
+    cfg = load_config(["experiment=smoke", "agent.n_step=1"])
     agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
     agent.observe(collector_batch([[100.0, 200.0]], [[False, False]]))
     assert len(agent.replay) == 2
@@ -108,7 +108,7 @@ def test_dueling_network_round_trips_through_a_checkpoint(tmp_path):
 
 
 def test_soft_target_moves_by_tau_per_update():
-    cfg = load_config(["experiment=smoke", "agent.target_update=soft", "agent.tau=0.5",
+    cfg = load_config(["experiment=smoke", "agent.target_update=soft", "agent.tau=0.5", "agent.n_step=1",
                        "agent.batch_size=4", "agent.warmup_frames=0"])
     torch.manual_seed(0)
     agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))

@@ -17,6 +17,6 @@ initial: t1                # T1: a conf/obstacles/ name or a layout file (obstac
 layouts: []                # unused by feedback (its layouts are generated); must stay empty
 rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay null
 # Restart epsilon-greedy exploration at epsilon_init on a new training layout (the paper does not
-# say). false: with ε_init 1 and a 50k-frame anneal, each restart spends ~75 s of the 30-minute
-# CPU budget acting at random (docs/results.md).
+# say). false: with ε_init 1 and a 200k-frame anneal, a restart would spend the whole next
+# 160k-frame round at ε 0.3-1, mostly acting at random.
 restart_exploration: false

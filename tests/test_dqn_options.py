@@ -123,7 +123,67 @@ def test_soft_target_moves_by_tau_per_update():
     assert any(not torch.equal(online[k], online_after[k]) for k in online)
 
 
+def test_advantage_learning_subtracts_the_target_networks_action_gap():
+    cfg = load_config(["experiment=smoke", "agent.advantage_learning=0.75", "agent.n_step=1",
+                       "agent.batch_size=4", "agent.warmup_frames=0"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    batch = collector_batch([[1.0, 2.0, 3.0, 4.0]], [[False] * 4]).reshape(-1)
+    batch.set("action", torch.tensor([0, 1, 2, 5]))
+    with torch.no_grad():
+        q_start = agent.q_network(batch[STACK_KEY]).clone()  # the target is a copy of it until C updates
+    def expected(q):
+        gap = q.max(-1).values - q[torch.arange(4), batch["action"]]
+        assert (gap >= 0).all() and (gap > 0).any()
+        return batch["next", "reward"].squeeze(-1) - 0.75 * gap
+    corrected = agent.action_gap_correction(batch)
+    assert corrected["next", "reward"].squeeze(-1).tolist() == pytest.approx(expected(q_start).tolist(), abs=1e-6)
+    assert batch["next", "reward"].squeeze(-1).tolist() == [1.0, 2.0, 3.0, 4.0]  # the sample is not changed
+    # after an update the online network moves, the hard target (C = 500) does not: the gap is the target's
+    agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))
+    agent.update(1)
+    with torch.no_grad():
+        assert not torch.allclose(agent.q_network(batch[STACK_KEY]), q_start)
+    corrected = agent.action_gap_correction(batch)
+    assert corrected["next", "reward"].squeeze(-1).tolist() == pytest.approx(expected(q_start).tolist(), abs=1e-6)
+
+
+def test_ema_follows_the_online_weights_and_is_what_validation_and_checkpoints_play(tmp_path):
+    cfg = load_config(["experiment=smoke", "agent.ema_decay=0.75", "agent.n_step=1", "agent.batch_size=4",
+                       "agent.warmup_frames=0"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))
+    expected = [p.detach().clone() for p in agent.q_network.parameters()]
+    for _ in range(3):
+        agent.update(1)
+        expected = [0.75 * e + 0.25 * p.detach() for e, p in zip(expected, agent.q_network.parameters())]
+    for e, p in zip(expected, agent.ema_network.parameters()):
+        assert torch.allclose(e, p, atol=1e-6)
+    obs = torch.rand(64, 30) * torch.tensor([2.0, 3.0] + [0.04] * 8).repeat(3)
+    assert agent.greedy().q_network is agent.ema_network
+    agent.save(str(tmp_path / "a.pt"))
+    policy = load_greedy_policy(str(tmp_path / "a.pt"))
+    with torch.no_grad():
+        assert torch.allclose(policy.q_network(obs), agent.ema_network(obs))
+        assert not torch.allclose(policy.q_network(obs), agent.q_network(obs))
+    resumed = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    resumed.load_state_dict(torch.load(tmp_path / "a.pt", weights_only=True))
+    for a, b in zip(resumed.ema_network.parameters(), agent.ema_network.parameters()):
+        assert torch.equal(a, b)
+
+
+def test_advantage_learning_off_leaves_the_sample_alone():
+    cfg = load_config(["experiment=smoke", "agent.advantage_learning=0"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    batch = collector_batch([[1.0, 2.0]], [[False] * 2]).reshape(-1)
+    assert agent.action_gap_correction(batch) is batch
+
+
 @pytest.mark.parametrize("override, message", [
+    ("agent.advantage_learning=1.0", "agent.advantage_learning"),
+    ("agent.ema_decay=1.0", "agent.ema_decay"),
+    ("agent.advantage_learning=-0.1", "agent.advantage_learning"),
     ("agent.n_step=0", "agent.n_step"),
     ("agent.target_update=polyak", "agent.target_update"),
     ("agent.tau=0", "agent.tau"),

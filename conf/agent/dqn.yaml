@@ -14,6 +14,13 @@ n_step: 5                   # steps per return before bootstrapping (gamma^n on 
                             # 4 rounds, seed 0: mean V1..V9 0.33 (n=1, 8 rounds), 0.54 (3), 0.64 (5), 0.61 (10)
 target_update: hard         # hard (copy every target_update_interval steps) | soft (Polyak)
 tau: 0.005                  # soft updates: target <- (1 - tau) target + tau online, per optimizer step
+ema_decay: 0.0              # per optimizer step: validation plays an EMA of the online weights; 0 = the online
+                            # network. Measured 0.999 with the defaults: mean 0.87 against 0.91 (4 rounds, seed 0)
+# Advantage learning (Bellemare et al. 2016), α: target − α·(max_b Q'(s,b) − Q'(s,a)) widens the
+# gaps between actions, which at 0.1 s per step are a few hundredths of a Q value; 0 = off.
+# Measured with world.reward.immobile=-100 (4 rounds, seed 0, mean V1..V9): 0.78 without either,
+# 0.78 with α 0.9 alone, 0.04 with the immobile penalty alone, 0.91 with both (docs/results.md).
+advantage_learning: 0.9
 loss: l2                    # l2 | smooth_l1
 grad_clip: 10.0             # max gradient norm, 0 = off
 eps_init: 1.0               # ε at the start (the paper does not give ε_init)

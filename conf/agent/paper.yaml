@@ -14,6 +14,8 @@ double_dqn: false           # Eq. (3) is the plain DQN target
 # profile's choices (conf/agent/dqn.yaml) do not leak into it.
 dueling: false
 n_step: 1
+advantage_learning: 0.0     # Eq. (3): no action-gap term
+ema_decay: 0.0
 target_update: hard
 num_robots: 32
 frames_per_batch: 128

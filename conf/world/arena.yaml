@@ -17,8 +17,11 @@ reward:
   step: -1.0              # every step
   safe_state_bonus: 0.0   # per step with no obstacle in sight; the paper used +5 in T2. Off:
                           # with +5 > −1 per step it pays to wander.
-  immobile: 0.0           # on an episode cut as immobile (not in the paper; e.g. -100 to punish
-                          # local minima as hard as collisions)
+  # On an episode cut as immobile (not in the paper): a local minimum punished as hard as a
+  # collision. The greedy policy's commonest failure is dithering TR/TL in front of an obstacle;
+  # with advantage learning (agent.advantage_learning) this penalty lifted the 4-round mean from
+  # 0.78 to 0.91 (seed 0; alone, without advantage learning, it collapsed to 0.04).
+  immobile: -100.0
 immobile:                 # a "local minimum": truncate when stuck
   window: 150             # W, steps without progress
   min_progress: 0.01      # δ, m of goal distance that counts as progress

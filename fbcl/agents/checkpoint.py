@@ -48,10 +48,12 @@ def load_greedy_policy(path_or_uri: str, device: str = "cpu", obs_dim: int = OBS
     """
     state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
     agent_cfg = state["agent_cfg"]
-    scale = state["q_network"]["0.scale"]
+    # checkpoints before the EMA option hold only the online network, which is what they played
+    weights = state.get("greedy_network", state["q_network"])
+    scale = weights["0.scale"]
     network = build_q_network(obs_dim, n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"], scale,
                               dueling=bool(agent_cfg.get("dueling", False)))
-    network.load_state_dict(state["q_network"])
+    network.load_state_dict(weights)
     network.eval().to(device)
     policy = GreedyPolicy(network, device)
     policy.name = f"dqn:{path_or_uri}"

@@ -8,6 +8,8 @@ diagonal, bearing by π, IR readings by their range), so checkpoints carry their
 
 from __future__ import annotations
 
+import copy
+
 import logging
 import math
 from dataclasses import dataclass, field
@@ -69,6 +71,11 @@ def check_agent_config(agent: Any) -> None:
         raise ConfigError(f"agent.target_update: {agent.target_update!r}; allowed: {list(_TARGET_UPDATES)}")
     if not 0.0 < float(agent.get("tau", 0.005)) <= 1.0:
         raise ConfigError(f"agent.tau: {agent.tau} must lie in (0, 1]")
+    if not 0.0 <= float(agent.get("ema_decay", 0.0)) < 1.0:
+        raise ConfigError(f"agent.ema_decay: {agent.ema_decay} must lie in [0, 1) (0 = off)")
+    if not 0.0 <= float(agent.get("advantage_learning", 0.0)) < 1.0:
+        raise ConfigError(f"agent.advantage_learning: {agent.advantage_learning} must lie in [0, 1) "
+                          f"(0 = off)")
 
 
 class ObservationScale(nn.Module):
@@ -207,6 +214,12 @@ class DQNAgent:
             self.target_updater = HardUpdate(self.loss, value_network_update_interval=int(agent_cfg.target_update_interval))
         self.n_step = NStepAccumulator(int(agent_cfg.get("n_step", 1)), float(agent_cfg.gamma))
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=float(agent_cfg.lr))
+        # The network validation plays: the online one, or an exponential moving average of it
+        # (agent.ema_decay), which smooths the round-to-round swings of the greedy policy.
+        self.ema_decay = float(agent_cfg.get("ema_decay", 0.0))
+        self.ema_network: nn.Module | None = None
+        if self.ema_decay > 0.0:
+            self.ema_network = copy.deepcopy(self.q_network).requires_grad_(False)
         self.replay = self._new_replay()
         self.counters = Counters()
 
@@ -253,24 +266,62 @@ class DQNAgent:
     def ready(self) -> bool:
         return len(self.replay) >= max(int(self.cfg.warmup_frames), int(self.cfg.batch_size))
 
+    def action_gap_correction(self, sample: TensorDictBase) -> TensorDictBase:
+        """Advantage learning (Bellemare et al. 2016, "Increasing the action gap"): the target
+        becomes ``R + γ^m Q'(s', a*) − α (max_b Q'(s, b) − Q'(s, a))`` with the target network Q'.
+
+        At 0.1 s per step one action's effect on the return is a few hundredths of a Q value
+        (measured: FF over TR by 0.01–0.08 at Q ≈ 1–3), so approximation noise flips the greedy
+        action and validation swings; the extra term widens the gaps between actions to about
+        1/(1 − α) times theirs while leaving the greedy action's value alone. Folded into the reward
+        so TorchRL's loss and value estimator are used unchanged.
+        """
+        alpha = float(self.cfg.get("advantage_learning", 0.0))
+        if alpha <= 0.0:
+            return sample
+        with torch.no_grad(), self.loss.target_value_network_params.to_module(
+                self.loss.value_network, preserve_module_state=False):
+            q = self.loss.value_network(sample.select(STACK_KEY).clone(False)).get("action_value")
+        action = sample.get("action").long()
+        q_taken = q.gather(-1, action.unsqueeze(-1))
+        gap = q.max(-1, keepdim=True).values - q_taken
+        out = sample.clone(False)
+        reward = out.get(("next", "reward"))
+        out.set(("next", "reward"), reward - alpha * gap.reshape(reward.shape))
+        return out
+
     def update(self, steps: int) -> list[float]:
         losses = []
         for _ in range(steps):
-            sample = self.replay.sample()
+            sample = self.action_gap_correction(self.replay.sample())
             loss = self.loss(sample)["loss"]
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             if float(self.cfg.grad_clip) > 0:
                 torch.nn.utils.clip_grad_norm_(self.loss.parameters(), float(self.cfg.grad_clip))
             self.optimizer.step()
+            self._update_ema()
             self.target_updater.step()
             self.counters.updates += 1
             losses.append(float(loss.detach()))
         return losses
 
+    @torch.no_grad()
+    def _update_ema(self) -> None:
+        if self.ema_network is None:
+            return
+        ema = [p for p in self.ema_network.parameters()]
+        online = [p.detach() for p in self.q_network.parameters()]
+        torch._foreach_lerp_(ema, online, 1.0 - self.ema_decay)
+
     # ------------------------------------------------------------------ acting
+    @property
+    def scored_network(self) -> nn.Module:
+        """What validation and checkpoints' greedy policies play (the EMA when agent.ema_decay > 0)."""
+        return self.q_network if self.ema_network is None else self.ema_network
+
     def greedy(self) -> "GreedyPolicy":
-        return GreedyPolicy(self.q_network, self.device)
+        return GreedyPolicy(self.scored_network, self.device)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
@@ -280,6 +331,8 @@ class DQNAgent:
             "n_actions": self.n_actions,
             "agent_cfg": OmegaConf.to_container(self.cfg, resolve=True) if isinstance(self.cfg, DictConfig) else dict(self.cfg),
             "q_network": self.q_network.state_dict(),
+            # what a checkpoint's greedy policy plays; the online network unless agent.ema_decay > 0
+            "greedy_network": self.scored_network.state_dict(),
             "loss": self.loss.state_dict(),  # online and target parameters
             "optimizer": self.optimizer.state_dict(),
             "target_updater_counter": int(getattr(self.target_updater, "counter", 0)),
@@ -291,6 +344,8 @@ class DQNAgent:
     def load_state_dict(self, state: dict[str, Any]) -> None:
         check_compatible(state, self.obs_dim, self.n_actions, source="checkpoint")
         self.q_network.load_state_dict(state["q_network"])
+        if self.ema_network is not None:
+            self.ema_network.load_state_dict(state.get("greedy_network", state["q_network"]))
         self.loss.load_state_dict(state["loss"])
         self.optimizer.load_state_dict(state["optimizer"])
         if hasattr(self.target_updater, "counter"):

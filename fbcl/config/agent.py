@@ -20,6 +20,8 @@ class AgentConfig:
     n_step: int = 5  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
     target_update: str = "hard"  # hard (copy every C steps) | soft (Polyak, tau per step)
     tau: float = 0.005  # soft target update: target ← (1 − tau)·target + tau·online, per optimizer step
+    ema_decay: float = 0.0  # per optimizer step; validation plays this EMA of the online weights (0 = the online net)
+    advantage_learning: float = 0.9  # α of advantage learning's action-gap term, in [0, 1); 0 = plain DQN
     loss: str = "l2"  # l2 | smooth_l1
     grad_clip: float = 10.0  # max gradient norm (0 = off)
     eps_init: float = 1.0  # ε at the start of training (and of a new layout, if restarted)

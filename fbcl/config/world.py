@@ -12,7 +12,7 @@ class RewardConfig:
     progress_weight: float = 500.0  # ω, reward per metre of goal distance gained: ω·(d_t − d_{t+1})
     step: float = -1.0  # reward every step, discourages wandering
     safe_state_bonus: float = 0.0  # per step with no sensor seeing anything (the paper used +5 in T2)
-    immobile: float = 0.0  # reward when an episode is cut as immobile (a local minimum); 0 = none
+    immobile: float = -100.0  # reward when an episode is cut as immobile (a local minimum); 0 = none
 
 
 @dataclass

@@ -28,7 +28,7 @@ from omegaconf import DictConfig
 from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round
 from fbcl.curriculum import CurriculumController, validate_curriculum_config
-from fbcl.curriculum.controller import derive_layout_seed
+from fbcl.curriculum.controller import derive_layout_seed, furthest_round
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
@@ -71,6 +71,9 @@ class TrainResult:
     training_layouts: list[str]
     checkpoint: str | None
     state_dir: str
+    final_round: int = 0  # whose network the final pass scored (curriculum.final_network)
+    last: dict[str, float] | None = None  # the last network's full pass, when final_round is not the last
+    last_mean_success_rate: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -115,13 +118,20 @@ class RunState:
         return (self.dir / "state.json").is_file()
 
     def save(self, controller: CurriculumController, agent: DQNAgent, history: list[RoundRecord],
-             wall_s: float) -> None:
-        """Write everything to a fresh sibling directory, then swap it in (never a torn state)."""
+             wall_s: float, best: bool = False) -> None:
+        """Write everything to a fresh sibling directory, then swap it in (never a torn state).
+
+        ``best``: this round's network is the furthest validated so far; it becomes ``best.pt``
+        (otherwise the earlier ``best.pt`` is carried over)."""
         tmp = self.dir.with_name(self.dir.name + ".tmp")
         if tmp.exists():
             shutil.rmtree(tmp)
         tmp.mkdir(parents=True)
         agent.save(str(tmp / "agent.pt"))
+        if best:
+            shutil.copy2(tmp / "agent.pt", tmp / "best.pt")
+        elif (self.dir / "best.pt").is_file():
+            shutil.copy2(self.dir / "best.pt", tmp / "best.pt")
         agent.replay.dumps(str(tmp / "replay"))
         if self.layouts_dir.exists():
             shutil.copytree(self.layouts_dir, tmp / "layouts")
@@ -310,7 +320,8 @@ class CurriculumTrainer:
                                  episode_rewards=[float(r) for r in (stats.episode_rewards if stats else [])],
                                  train_success_rate=stats.train_success_rate if stats else 0.0)
             self.history.append(record)
-            self.state.save(self.controller, self.agent, self.history, self._wall(start))
+            self.state.save(self.controller, self.agent, self.history, self._wall(start),
+                            best=self._furthest_round() == round_no)
             self._publish_round(record)
             log.info("round %d in %s: %s -> %s (%s)", round_no, layout.name,
                      ", ".join(f"{v['env']} {v['success_rate']:.3f}" for v in validated), decision.action,
@@ -330,31 +341,66 @@ class CurriculumTrainer:
                                 stop_at_first_failure=self.controller.p_success, keep_trajectories=False)
         return [_summary(r) for r in result.layouts]
 
-    def _finish(self, start: float) -> TrainResult:
+    def _furthest_round(self) -> int | None:
+        return furthest_round([(h.round, [(v["env"], v["success_rate"]) for v in h.validated])
+                               for h in self.history], self.controller.p_success)
+
+    def _final_round(self) -> int:
+        """The round whose network the final pass scores (curriculum.final_network)."""
+        last = self.controller.round
+        if self.cfg.curriculum.get("final_network", "best") == "last" or not (self.state.dir / "best.pt").is_file():
+            return last
+        furthest = self._furthest_round()
+        return last if furthest is None else furthest
+
+    def _final_pass(self, policy: Any, prefix: str, step: int) -> tuple[Any, dict[str, float], float]:
         from fbcl.evaluation import evaluate_suite
 
-        final_path = self.state.dir / "agent.pt"
-        result = evaluate_suite(self.cfg, self.agent.greedy(), layouts=self.suite, keep_trajectories=True)
-        final = {r.name: r.success_rate for r in result.layouts}
-        mean = float(np.mean(list(final.values())))
-        metrics = {f"final/{name}/success_rate": rate for name, rate in final.items()}
-        metrics["final/mean_success_rate"] = mean
+        result = evaluate_suite(self.cfg, policy, layouts=self.suite, keep_trajectories=prefix == "final")
+        rates = {r.name: r.success_rate for r in result.layouts}
+        mean = float(np.mean(list(rates.values())))
+        metrics = {f"{prefix}/{name}/success_rate": rate for name, rate in rates.items()}
+        metrics[f"{prefix}/mean_success_rate"] = mean
         for r in result.layouts:
             for key in ("collision", "timeout", "immobile"):
-                metrics[f"final/{r.name}/{key}_rate"] = r.rate(key)
-        self.tracker.log_metrics(metrics, step=self.controller.round)
-        self.tracker.log_dict(result.to_dict(), "validation/final.json")
+                metrics[f"{prefix}/{r.name}/{key}_rate"] = r.rate(key)
+        self.tracker.log_metrics(metrics, step=step)
+        self.tracker.log_dict(result.to_dict(), f"validation/{prefix}.json")
+        return result, rates, mean
+
+    def _finish(self, start: float) -> TrainResult:
+        from fbcl.agents.checkpoint import load_greedy_policy
+
+        last_round = self.controller.round
+        final_round = self._final_round()
+        last_path = self.state.dir / "agent.pt"
+        last: dict[str, float] | None = None
+        last_mean: float | None = None
+        if final_round == last_round:
+            final_path, policy = last_path, self.agent.greedy()
+        else:
+            # A budget ended the run after the network had drifted from its furthest-validated
+            # round: score that round's network, and the last one beside it (last/...).
+            final_path = self.state.dir / "best.pt"
+            policy = load_greedy_policy(str(final_path), device=str(self.cfg.device),
+                                        obs_dim=self.agent.obs_dim, n_actions=self.agent.n_actions)
+            _, last, last_mean = self._final_pass(self.agent.greedy(), "last", last_round)
+            self._log_copy(last_path, "model", "last.pt")
+        result, final, mean = self._final_pass(policy, "final", last_round)
+        self.tracker.log_metrics({"final/round": final_round}, step=last_round)
         self._log_copy(final_path, "model", "final.pt")
         self._figures(result)
         wall = self._wall(start)
-        log.info("final: mean success %.3f over %d layouts after %d rounds, %d frames, %.0f s",
-                 mean, len(final), self.controller.round, self.agent.counters.frames, wall)
-        return TrainResult(run_id=self.tracker.run_id, rounds=self.controller.round,
+        log.info("final: mean success %.3f over %d layouts with round %d's network after %d rounds, %d frames, "
+                 "%.0f s%s", mean, len(final), final_round, last_round, self.agent.counters.frames, wall,
+                 "" if last_mean is None else f" (the last network: mean {last_mean:.3f})")
+        return TrainResult(run_id=self.tracker.run_id, rounds=last_round,
                            frames=self.agent.counters.frames, wall_s=wall, final=final,
                            mean_success_rate=mean,
                            decisions=[d.to_record() for d in self.controller.decisions],
                            training_layouts=[t.name for t in self.controller.training_layouts],
-                           checkpoint=str(final_path), state_dir=str(self.state.dir))
+                           checkpoint=str(final_path), state_dir=str(self.state.dir),
+                           final_round=final_round, last=last, last_mean_success_rate=last_mean)
 
     def _figures(self, result: Any) -> None:
         import matplotlib

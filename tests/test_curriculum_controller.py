@@ -10,7 +10,8 @@ import sys
 import pytest
 
 from fbcl.curriculum import (ACTIONS, CurriculumConfig, CurriculumController, Decision,
-                             derive_layout_seed, passes, play_in_order)
+                             derive_layout_seed, furthest_round, passes, play_in_order,
+                             validation_progress)
 
 SUITE = ["v1", "v2", "v3", "v4"]
 P = 0.99
@@ -414,3 +415,28 @@ def test_import_is_pure():
             "print(sorted(m for m in ('torch', 'pybullet', 'mlflow', 'torchrl') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+# ----------------------------------------------------------------- the furthest-validated round
+@pytest.mark.parametrize("validated, expected", [
+    ([("V1", 0.5)], (0, 0.5)),
+    ([("V1", 0.99), ("V2", 0.7)], (1, 0.7)),
+    ([("V1", 1.0), ("V2", 0.99), ("V3", 0.989)], (2, 0.989)),
+    ([("V1", 1.0), ("V2", 0.995)], (2, 1.0)),  # all passed (a done round)
+    ([], (0, 1.0)),
+])
+def test_validation_progress_counts_passes_in_order_then_the_first_failure(validated, expected):
+    assert validation_progress(validated, 0.99) == expected
+
+
+@pytest.mark.parametrize("rounds, expected", [
+    ([], None),
+    ([(1, [("V1", 0.3)]), (2, [("V1", 0.8)]), (3, [("V1", 0.6)])], 2),
+    # passing more layouts beats a higher rate on an earlier one
+    ([(1, [("V1", 0.99), ("V2", 0.1)]), (2, [("V1", 0.98)])], 1),
+    ([(1, [("V1", 0.99), ("V2", 0.5)]), (2, [("V1", 0.99), ("V2", 0.6)])], 2),
+    # ties go to the later round
+    ([(4, [("V1", 0.5)]), (5, [("V1", 0.5)])], 5),
+])
+def test_furthest_round(rounds, expected):
+    assert furthest_round(rounds, 0.99) == expected

@@ -87,7 +87,49 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
     assert [json.loads(line)["round"] for line in open(local)] == [1, 2, 3]
 
 
+def _scripted_validation(monkeypatch, rates_by_round):
+    """Validation outcomes scripted per round (V1's success rate), so the furthest round is known;
+    training, checkpoints and the final pass stay real."""
+    from fbcl.trainer import CurriculumTrainer
+
+    def validate(self):
+        rate = rates_by_round[self.controller.round]  # rounds done so far = this round - 1
+        return [{"env": "V1", "success_rate": rate, "episodes": 8, "collision_rate": 0.0,
+                 "timeout_rate": 0.0, "immobile_rate": 1.0 - rate, "wall_s": 0.0}]
+    monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
+
+
+def _greedy_weights(client, run_id, path, tmp_path):
+    return torch.load(client.download_artifacts(run_id, path, str(tmp_path)), weights_only=True)["greedy_network"]
+
+
+@pytest.mark.parametrize("final_network, expected_round", [("best", 2), ("last", 3)])
+def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, monkeypatch, final_network,
+                                                                    expected_round):
+    monkeypatch.chdir(tmp_path)
+    _scripted_validation(monkeypatch, [0.25, 0.875, 0.5])
+    result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}"))
+    assert result.rounds == 3 and result.final_round == expected_round
+    client = _client(tmp_path)
+    run = client.get_run(result.run_id)
+    assert run.data.metrics["final/round"] == expected_round
+    final = _greedy_weights(client, result.run_id, "model/final.pt", tmp_path / "f")
+    chosen = _greedy_weights(client, result.run_id, f"checkpoints/round_{expected_round:03d}.pt", tmp_path / "c")
+    assert all(torch.equal(final[k], chosen[k]) for k in final)
+    if final_network == "best":
+        # the last network is scored beside it and kept as model/last.pt
+        assert {"last/mean_success_rate", "last/V1/success_rate"} <= set(run.data.metrics)
+        assert result.last is not None and set(result.last) == {"V1", "V4"}
+        last = _greedy_weights(client, result.run_id, "model/last.pt", tmp_path / "l")
+        round3 = _greedy_weights(client, result.run_id, "checkpoints/round_003.pt", tmp_path / "r")
+        assert all(torch.equal(last[k], round3[k]) for k in last)
+        assert not all(torch.equal(final[k], last[k]) for k in final)
+    else:
+        assert result.last is None and "last/mean_success_rate" not in run.data.metrics
+
+
 @pytest.mark.parametrize("override, message", [
+    ("curriculum.final_network=middle", "curriculum.final_network"),
     ("curriculum.p_success=1.5", "p_success"),
     ("curriculum.p_success=0", "p_success"),
     ("curriculum.n_train=0", "n_train"),

@@ -20,3 +20,8 @@ rounds_per_layout: null    # unused by feedback (kind=fixed only); must stay nul
 # say). false: with ε_init 1 and a 200k-frame anneal, a restart would spend the whole next
 # 160k-frame round at ε 0.3-1, mostly acting at random.
 restart_exploration: false
+# The network the final pass scores (and model/final.pt holds) when a budget ends the run: best =
+# the round that got furthest through the ordered validation (most V passed in order, then the
+# highest success on the first failed V; also last/... logs the last network's pass), last = the
+# last round's. A "done" run's last network is its furthest. Measured (docs/results.md).
+final_network: best

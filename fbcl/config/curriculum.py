@@ -24,6 +24,7 @@ from typing import Any, Iterable, Optional
 from fbcl.errors import ConfigError
 
 KINDS = ("feedback", "fixed", "single")
+FINAL_NETWORKS = ("best", "last")
 
 
 @dataclass
@@ -50,6 +51,11 @@ class CurriculumConfig:
     # Whether ε-greedy exploration restarts from ε_init on a new training layout (new_env/advance).
     # True pending measurement (issue 5 asks for the default to be chosen by measurement).
     restart_exploration: bool = False
+    # Which network the final pass scores (and model/final.pt holds) when a budget ends the run:
+    # "best" = the round's network that got furthest through the ordered validation (most layouts
+    # passed in order, then the highest success on the first failed one); "last" = the last one.
+    # A run that ends "done" scores its last network either way (it is the furthest).
+    final_network: str = "best"
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))
@@ -153,6 +159,8 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
                               f"integer >= 1 (rounds per listed layout), or null to advance on feedback")
     if not isinstance(cfg.restart_exploration, bool):
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")
+    if cfg.final_network not in FINAL_NETWORKS:
+        raise ConfigError(f"curriculum.final_network: {cfg.final_network!r}; allowed: {list(FINAL_NETWORKS)}")
     if not isinstance(cfg.initial, str) or not cfg.initial.strip():
         raise ConfigError(f"curriculum.initial: {cfg.initial!r} must name the first training layout, e.g. t1")
 

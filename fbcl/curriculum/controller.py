@@ -37,6 +37,29 @@ def _check_rate(name: str, rate: Any) -> float:
     return float(rate)
 
 
+def validation_progress(validated: Sequence[tuple[str, float]], p_success: float) -> tuple[int, float]:
+    """How far one round's in-order validation got: (layouts passed before the first failure, the
+    success rate of that failure, or 1.0 when none failed). Larger is further (compare as tuples)."""
+    passed = 0
+    for name, rate in validated:
+        rate = _check_rate(name, rate)
+        if not passes(rate, p_success):
+            return passed, rate
+        passed += 1
+    return passed, 1.0
+
+
+def furthest_round(rounds: Sequence[tuple[int, Sequence[tuple[str, float]]]], p_success: float) -> int | None:
+    """The round (from ``(round, validated)`` pairs) whose validation got furthest; the later one on
+    ties. None when there are no rounds."""
+    best: tuple[tuple[int, float], int] | None = None
+    for round_no, validated in rounds:
+        key = (validation_progress(validated, p_success), int(round_no))
+        if best is None or key >= best:
+            best = key
+    return None if best is None else best[1]
+
+
 def play_in_order(names: Iterable[str], evaluate: Callable[[str], float],
                   p_success: float) -> list[tuple[str, float]]:
     """Evaluate ``names`` in order; stop at, and include, the first with success < ``p_success``.

@@ -390,7 +390,8 @@ def _mixed(cfg: dict[str, Any], name: str, goal: tuple[float, float],
         shapes += [Circle(0.0, 0.0, _r(r, dec)) for r in rng.uniform(*cfg["radius"], cfg["circles"])]
     if cfg["rectangles"]:
         sides = np.round(rng.uniform(*cfg["side"], (cfg["rectangles"], 2)), dec)
-        yaws = np.round(rng.uniform(*cfg["yaw"], cfg["rectangles"]), dec)
+        # rounding may step past the range's end (π rounds up to 3.1416): clip back into it
+        yaws = np.clip(np.round(rng.uniform(*cfg["yaw"], cfg["rectangles"]), dec), *cfg["yaw"])
         shapes += [Rectangle(0.0, 0.0, float(a), float(b), float(y)) for (a, b), y in zip(sides, yaws)]
     if any((o.radius if isinstance(o, Circle) else min(o.width, o.height)) <= 0 for o in shapes):
         raise _err(name, f"rounded to {dec} decimals a size becomes 0")

@@ -1,6 +1,7 @@
 """A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, Hard/SoftUpdate, replay.
 
-Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets.
+Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets,
+advantage learning (a wider action gap) and an EMA of the weights for validation to play.
 
 The env emits SI units; the network's first layer normalizes them (distance by the arena
 diagonal, bearing by π, IR readings by their range), so checkpoints carry their normalization.
@@ -9,7 +10,6 @@ diagonal, bearing by π, IR readings by their range), so checkpoints carry their
 from __future__ import annotations
 
 import copy
-
 import logging
 import math
 from dataclasses import dataclass, field

@@ -5,7 +5,8 @@ curriculum decision -> next layout. The curriculum controller (fbcl.curriculum) 
 module does the work it decides and records every step.
 
 Resume: after every round the whole state (controller, network, target, optimizer, replay, RNG,
-counters, history, and the furthest-validated round's network as ``best.pt``) is written atomically to ``outputs/state/<config hash>/``; ``resume=true``
+counters, history, and the furthest-validated round's network as ``best.pt``) is written
+atomically to ``outputs/state/<config hash>/``; ``resume=true``
 finds the unfinished MLflow run with the same config hash, reloads that state and continues from
 the last completed round. A round interrupted midway is replayed from its start (its train/
 metric steps are not logged twice: steps at or below the last logged one are skipped).

@@ -13,8 +13,4 @@ layouts: [t1, t2, t3, t4]  # training layouts in order: conf/obstacles/ names or
 # layout: retrain in it until done or a budget runs out.
 rounds_per_layout: null
 restart_exploration: true  # restart epsilon-greedy exploration at epsilon_init on advancing to the next layout
-# The network the final pass scores (and model/final.pt holds) when a budget ends the run: best =
-# the round that got furthest through the ordered validation (most V passed in order, then the
-# highest success on the first failed V; also last/... logs the last network's pass), last = the
-# last round's. A "done" run's last network is its furthest. Measured (docs/results.md).
-final_network: best
+final_network: best         # best (the furthest-validated round's network) | last; see feedback.yaml

@@ -11,8 +11,4 @@ initial: t1                # unused by single (see layouts)
 layouts: []                # [] = the run's own obstacles (e.g. `curriculum=single obstacles=t4`), or [NAME] / [FILE]
 rounds_per_layout: null    # unused by single (kind=fixed only); must stay null
 restart_exploration: true  # unused by single (the training layout never changes)
-# The network the final pass scores (and model/final.pt holds) when a budget ends the run: best =
-# the round that got furthest through the ordered validation (most V passed in order, then the
-# highest success on the first failed V; also last/... logs the last network's pass), last = the
-# last round's. A "done" run's last network is its furthest. Measured (docs/results.md).
-final_network: best
+final_network: best         # best (the furthest-validated round's network) | last; see feedback.yaml

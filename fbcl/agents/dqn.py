@@ -310,7 +310,7 @@ class DQNAgent:
     def _update_ema(self) -> None:
         if self.ema_network is None:
             return
-        ema = [p for p in self.ema_network.parameters()]
+        ema = list(self.ema_network.parameters())
         online = [p.detach() for p in self.q_network.parameters()]
         torch._foreach_lerp_(ema, online, 1.0 - self.ema_decay)
 

@@ -134,6 +134,8 @@ class RunState:
         elif (self.dir / "best.pt").is_file():
             shutil.copy2(self.dir / "best.pt", tmp / "best.pt")
         agent.replay.dumps(str(tmp / "replay"))
+        if len(agent.rehearsal):
+            torch.save(agent.rehearsal.state_dict(), tmp / "rehearsal.pt")
         if self.layouts_dir.exists():
             shutil.copytree(self.layouts_dir, tmp / "layouts")
         payload = {"controller": controller.state_dict(), "history": [h.to_dict() for h in history],
@@ -153,6 +155,9 @@ class RunState:
         controller.load_state_dict(payload["controller"])
         agent.load_state_dict(torch.load(self.dir / "agent.pt", map_location="cpu", weights_only=True))
         agent.load_replay(str(self.dir / "replay"))
+        if (self.dir / "rehearsal.pt").is_file():
+            agent.rehearsal.load_state_dict(torch.load(self.dir / "rehearsal.pt", map_location="cpu",
+                                                       weights_only=True))
         history = [RoundRecord(**h) for h in payload["history"]]
         return history, float(payload["wall_s"])
 
@@ -306,6 +311,8 @@ class CurriculumTrainer:
             val_wall = time.perf_counter() - t1
             decision = self.controller.decide([(v["env"], v["success_rate"]) for v in validated],
                                               self.agent.counters.frames, self._wall(start))
+            if decision.action in ("new_env", "advance"):
+                self.agent.archive_layout(layout.name)  # leaving this layout (agent.rehearsal_fraction)
             if decision.action == "new_env":
                 self._make_layout(decision)
                 decision = self.controller.last_decision

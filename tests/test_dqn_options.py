@@ -8,7 +8,7 @@ import torch
 from tensordict import TensorDict
 
 from fbcl.agents.checkpoint import load_greedy_policy
-from fbcl.agents.dqn import DQNAgent, NStepAccumulator, observation_scale
+from fbcl.agents.dqn import DQNAgent, NStepAccumulator, RehearsalArchive, observation_scale
 from fbcl.config.loader import load_config
 from fbcl.envs import STACK_KEY
 from fbcl.errors import ConfigError
@@ -188,8 +188,88 @@ def test_advantage_learning_off_leaves_the_sample_alone():
     ("agent.target_update=polyak", "agent.target_update"),
     ("agent.tau=0", "agent.tau"),
     ("agent.tau=1.5", "agent.tau"),
+    ("agent.rehearsal_fraction=1.0", "agent.rehearsal_fraction"),
+    ("agent.rehearsal_fraction=-0.5", "agent.rehearsal_fraction"),
+    ("agent.rehearsal_size=0", "agent.rehearsal_size"),
+    ("agent.lr_final=0.01", "agent.lr_final"),
+    ("agent.lr_final=0", "agent.lr_final"),
+    ("agent.lr_anneal_frames=0", "agent.lr_anneal_frames"),
 ])
 def test_bad_options_are_refused(override, message):
     cfg = load_config(["experiment=smoke", override])
     with pytest.raises(ConfigError, match=message):
         DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+
+
+def numbered_transitions(first: int, count: int, reward: float = 0.0) -> TensorDict:
+    """Flat transitions whose observation stack holds their number (first, first + 1, ...)."""
+    ids = torch.arange(first, first + count, dtype=torch.float32).unsqueeze(-1).expand(count, 30).clone()
+    return TensorDict({
+        STACK_KEY: ids, "action": torch.zeros(count, dtype=torch.int64),
+        "next": TensorDict({STACK_KEY: ids, "reward": torch.full((count, 1), reward),
+                            "done": torch.zeros(count, 1, dtype=torch.bool),
+                            "terminated": torch.zeros(count, 1, dtype=torch.bool)}, batch_size=[count]),
+    }, batch_size=[count])
+
+
+def test_rehearsal_archive_keeps_an_equal_uniform_share_of_every_layout(tmp_path):
+    archive = RehearsalArchive(capacity=600)
+    gen = torch.Generator().manual_seed(0)
+    archive.add("T1", numbered_transitions(0, 1000), generator=gen)
+    assert archive.counts() == {"T1": 600}
+    t1_ids = archive.chunks["T1"][STACK_KEY][:, 0]
+    assert len(set(t1_ids.tolist())) == 600 and t1_ids.max() < 1000  # a sample without repeats
+    assert t1_ids[:300].mean() > 300  # drawn over the whole replay, not its first items
+    archive.add("T2", numbered_transitions(1000, 1000), generator=gen)
+    assert archive.counts() == {"T1": 300, "T2": 300} and len(archive) == 600
+    assert torch.equal(archive.chunks["T1"][STACK_KEY][:, 0], t1_ids[:300])
+    archive.add("T1", numbered_transitions(5000, 50), generator=gen)  # left again: its new data
+    assert archive.counts() == {"T2": 300, "T1": 50}
+    assert archive.chunks["T1"][STACK_KEY][:, 0].min() >= 5000
+    drawn = archive.sample(4000)[STACK_KEY][:, 0]
+    assert ((drawn >= 1000) & (drawn < 2000)).float().mean() == pytest.approx(300 / 350, abs=0.03)
+    torch.save(archive.state_dict(), tmp_path / "r.pt")
+    restored = RehearsalArchive(capacity=600)
+    restored.load_state_dict(torch.load(tmp_path / "r.pt", weights_only=True))
+    assert restored.counts() == archive.counts()
+    assert (restored.chunks["T2"] == archive.chunks["T2"]).all()
+
+
+def test_rehearsal_mixes_its_fraction_into_every_batch_once_a_layout_is_archived():
+    cfg = load_config(["experiment=smoke", "agent.rehearsal_fraction=0.25", "agent.batch_size=8",
+                       "agent.n_step=1", "agent.warmup_frames=0", "agent.reward_scale=1"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[-7.0] * 8] * 4, [[False] * 8] * 4))  # the layout being left
+    assert (agent.sample()["next", "reward"] == -7.0).all()  # nothing archived yet: all replay
+    agent.archive_layout("T1")
+    assert agent.rehearsal.counts() == {"T1": 32}
+    agent.clear_replay()
+    agent.observe(collector_batch([[1.0] * 8] * 4, [[False] * 8] * 4))
+    for _ in range(5):
+        rewards = agent.sample()["next", "reward"].squeeze(-1)
+        assert rewards.shape == (8,) and int((rewards == -7.0).sum()) == 2
+    assert len(agent.update(3)) == 3
+
+
+def test_rehearsal_off_archives_nothing():
+    cfg = load_config(["experiment=smoke", "agent.n_step=1"])
+    assert cfg.agent.rehearsal_fraction == 0.0
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))
+    agent.archive_layout("T1")
+    assert len(agent.rehearsal) == 0
+
+
+def test_learning_rate_falls_linearly_to_lr_final_over_its_frames_then_stays():
+    cfg = load_config(["experiment=smoke", "agent.lr=1e-3", "agent.lr_final=1e-4", "agent.lr_anneal_frames=16",
+                       "agent.n_step=1", "agent.batch_size=4", "agent.warmup_frames=0"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    seen = []
+    for _ in range(3):
+        agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))  # 8 frames a batch
+        agent.update(1)
+        seen.append(agent.optimizer.param_groups[0]["lr"])
+    assert seen == pytest.approx([5.5e-4, 1e-4, 1e-4])  # after 8, 16 and 24 of 16 frames
+    constant = DQNAgent(load_config(["experiment=smoke"]).agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    constant.counters.frames = 10**9
+    assert constant.learning_rate == pytest.approx(float(constant.cfg.lr))

@@ -57,21 +57,25 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
             "plots/trajectories.png"} <= plots
 
 
-def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch):
+@pytest.mark.parametrize("extra", [(), ("agent.rehearsal_fraction=0.25",)], ids=["default", "rehearsal"])
+def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
     split_dir.mkdir()
     monkeypatch.chdir(whole_dir)
-    whole = train(smoke_cfg(whole_dir))
+    whole = train(smoke_cfg(whole_dir, *extra))
     whole_net = torch.load(whole.checkpoint, weights_only=True)["q_network"]
 
     monkeypatch.chdir(split_dir)
     with pytest.raises(KeyboardInterrupt):
-        train(smoke_cfg(split_dir), stop_after_rounds=1)
+        train(smoke_cfg(split_dir, *extra), stop_after_rounds=1)
+    if extra:  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
+        (state,) = (split_dir / "outputs" / "state").iterdir()
+        assert (state / "rehearsal.pt").is_file()
     client = _client(split_dir)
     (killed,) = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])
     assert killed.info.status == "KILLED"
-    resumed = train(smoke_cfg(split_dir, "resume=true"))
+    resumed = train(smoke_cfg(split_dir, "resume=true", *extra))
     assert resumed.run_id == killed.info.run_id  # the same MLflow run, found by the config hash
 
     def strip(records):

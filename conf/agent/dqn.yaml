@@ -4,6 +4,8 @@ kind: dqn
 hidden: [256, 256]          # units per hidden layer
 activation: relu
 lr: 1.0e-3                  # Adam
+lr_final: null              # the learning rate falls linearly from lr to this; null = constant lr
+lr_anneal_frames: 2000000   # env frames of that fall (a 30-minute run trains 3.5-4.5 M)
 gamma: 0.99                 # per 0.1 s step; γ 0.95 learned far less in the pre-study
 batch_size: 256             # transitions per gradient step
 replay_size: 200000         # transitions
@@ -37,3 +39,9 @@ updates_per_batch: 32       # gradient steps per batch
 warmup_frames: 2000         # frames before the first gradient step
 frames_per_round: 160000    # env frames per curriculum round (about 40 s on 2 cores)
 keep_replay_across_layouts: true
+# Rehearsal against forgetting: this fraction of every batch comes from an archive of the earlier
+# training layouts' transitions (a uniform sample of the replay as training leaves each layout, an
+# equal share of rehearsal_size per layout); 0 = off. The 200 k replay holds 1.25 rounds, so
+# without it a long retrain in one layout trains on that layout alone.
+rehearsal_fraction: 0.0
+rehearsal_size: 100000      # transitions archived over all earlier layouts

@@ -1,7 +1,8 @@
 """A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, Hard/SoftUpdate, replay.
 
 Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets,
-advantage learning (a wider action gap) and an EMA of the weights for validation to play.
+advantage learning (a wider action gap), an EMA of the weights for validation to play, and
+rehearsal (a share of every batch from an archive of the earlier training layouts' transitions).
 
 The env emits SI units; the network's first layer normalizes them (distance by the arena
 diagonal, bearing by π, IR readings by their range), so checkpoints carry their normalization.
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
 from torch import nn
 from torchrl.data import Categorical, LazyTensorStorage, TensorDictReplayBuffer
@@ -51,6 +52,13 @@ def check_agent_config(agent: Any) -> None:
             raise ConfigError(f"agent.{key}: {agent[key]} must lie in [0, 1]")
     if not float(agent.lr) > 0:
         raise ConfigError(f"agent.lr: {agent.lr} must be > 0")
+    lr_final = agent.get("lr_final")
+    if lr_final is not None and not 0 < float(lr_final) <= float(agent.lr):
+        raise ConfigError(f"agent.lr_final: {lr_final} must lie in (0, agent.lr = {agent.lr}] "
+                          f"(null = a constant agent.lr)")
+    lr_frames = agent.get("lr_anneal_frames", 1)
+    if isinstance(lr_frames, bool) or not isinstance(lr_frames, int) or lr_frames < 1:
+        raise ConfigError(f"agent.lr_anneal_frames: {lr_frames!r} must be an integer >= 1 (env frames)")
     if not 0.0 <= float(agent.gamma) < 1.0:
         raise ConfigError(f"agent.gamma: {agent.gamma} must lie in [0, 1)")
     if agent.frames_per_batch % agent.num_robots:
@@ -73,6 +81,12 @@ def check_agent_config(agent: Any) -> None:
         raise ConfigError(f"agent.tau: {agent.tau} must lie in (0, 1]")
     if not 0.0 <= float(agent.get("ema_decay", 0.0)) < 1.0:
         raise ConfigError(f"agent.ema_decay: {agent.ema_decay} must lie in [0, 1) (0 = off)")
+    if not 0.0 <= float(agent.get("rehearsal_fraction", 0.0)) < 1.0:
+        raise ConfigError(f"agent.rehearsal_fraction: {agent.rehearsal_fraction} must lie in [0, 1) "
+                          f"(0 = off)")
+    size = agent.get("rehearsal_size", 1)
+    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+        raise ConfigError(f"agent.rehearsal_size: {size!r} must be an integer >= 1 (transitions)")
     if not 0.0 <= float(agent.get("advantage_learning", 0.0)) < 1.0:
         raise ConfigError(f"agent.advantage_learning: {agent.advantage_learning} must lie in [0, 1) "
                           f"(0 = off)")
@@ -221,11 +235,12 @@ class DQNAgent:
         if self.ema_decay > 0.0:
             self.ema_network = copy.deepcopy(self.q_network).requires_grad_(False)
         self.replay = self._new_replay()
+        self.rehearsal = RehearsalArchive(int(agent_cfg.get("rehearsal_size", 100_000)))
         self.counters = Counters()
 
     def _new_replay(self) -> TensorDictReplayBuffer:
-        return TensorDictReplayBuffer(storage=LazyTensorStorage(int(self.cfg.replay_size), device=self.device),
-                                      batch_size=int(self.cfg.batch_size))
+        # no batch size of its own: sample() asks for batch_size less the rehearsal share
+        return TensorDictReplayBuffer(storage=LazyTensorStorage(int(self.cfg.replay_size), device=self.device))
 
     # ------------------------------------------------------------------ exploration
     @property
@@ -290,10 +305,39 @@ class DQNAgent:
         out.set(("next", "reward"), reward - alpha * gap.reshape(reward.shape))
         return out
 
+    def archive_layout(self, layout_name: str, generator: torch.Generator | None = None) -> None:
+        """The training layout is changing: keep a random share of the replay as ``layout_name``'s
+        rehearsal chunk (only with agent.rehearsal_fraction > 0)."""
+        if float(self.cfg.get("rehearsal_fraction", 0.0)) > 0.0 and len(self.replay):
+            self.rehearsal.add(layout_name, self.replay[torch.arange(len(self.replay))].select(*_REPLAY_KEYS),
+                               generator=generator)
+            log.info("rehearsal archive: %s", ", ".join(f"{n} {c}" for n, c in self.rehearsal.counts().items()))
+
+    def sample(self) -> TensorDictBase:
+        """One training batch: agent.batch_size transitions, agent.rehearsal_fraction of them (rounded)
+        from the rehearsal archive once it holds any, the rest from the replay."""
+        batch = int(self.cfg.batch_size)
+        n_old = int(round(float(self.cfg.get("rehearsal_fraction", 0.0)) * batch)) if len(self.rehearsal) else 0
+        if n_old == 0:
+            return self.replay.sample(batch_size=batch)
+        recent = self.replay.sample(batch_size=batch - n_old).select(*_REPLAY_KEYS)
+        return torch.cat([recent, self.rehearsal.sample(n_old)], dim=0)
+
+    @property
+    def learning_rate(self) -> float:
+        """agent.lr, falling linearly to agent.lr_final over agent.lr_anneal_frames env frames."""
+        lr, final = float(self.cfg.lr), self.cfg.get("lr_final")
+        if final is None:
+            return lr
+        progress = min(1.0, self.counters.frames / int(self.cfg.lr_anneal_frames))
+        return lr + (float(final) - lr) * progress
+
     def update(self, steps: int) -> list[float]:
         losses = []
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.learning_rate
         for _ in range(steps):
-            sample = self.action_gap_correction(self.replay.sample())
+            sample = self.action_gap_correction(self.sample())
             loss = self.loss(sample)["loss"]
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -367,6 +411,49 @@ class DQNAgent:
 
     def load_replay(self, directory: str) -> None:
         self.replay.loads(directory)
+
+
+class RehearsalArchive:
+    """Transitions kept from earlier training layouts, an equal share of ``capacity`` each.
+
+    With k layouts archived each keeps ``capacity // k`` transitions: a new layout's chunk is a
+    uniform sample of the replay when training leaves it, and the older chunks shrink to make room
+    (each already a uniform sample, so keeping its first items keeps it uniform). Sampling draws
+    uniformly over all archived transitions, so every earlier layout stays in every batch however
+    long the curriculum retrains in the newest.
+    """
+
+    def __init__(self, capacity: int) -> None:
+        self.capacity = int(capacity)
+        self.chunks: dict[str, TensorDictBase] = {}
+        self._all: TensorDictBase | None = None
+
+    def __len__(self) -> int:
+        return 0 if self._all is None else int(self._all.shape[0])
+
+    def counts(self) -> dict[str, int]:
+        return {name: int(chunk.shape[0]) for name, chunk in self.chunks.items()}
+
+    def add(self, name: str, data: TensorDictBase, generator: torch.Generator | None = None) -> None:
+        chunks = {k: v for k, v in self.chunks.items() if k != name}  # a layout left twice: its latest data
+        share = max(1, self.capacity // (len(chunks) + 1))
+        chunks = {k: v[:share] for k, v in chunks.items()}
+        order = torch.randperm(int(data.shape[0]), generator=generator)[:share]
+        chunks[name] = data[order].clone()
+        self.chunks = chunks
+        self._all = torch.cat(list(chunks.values()), dim=0)
+
+    def sample(self, n: int) -> TensorDictBase:
+        return self._all[torch.randint(len(self), (n,))]
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"names": list(self.chunks), "sizes": [int(c.shape[0]) for c in self.chunks.values()],
+                "chunks": [chunk.to_dict() for chunk in self.chunks.values()]}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.chunks = {name: TensorDict(chunk, batch_size=[size])
+                       for name, size, chunk in zip(state["names"], state["sizes"], state["chunks"])}
+        self._all = torch.cat(list(self.chunks.values()), dim=0) if self.chunks else None
 
 
 CHECKPOINT_FORMAT = "fbcl-dqn-1"

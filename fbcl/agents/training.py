@@ -80,7 +80,7 @@ def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
             stats.losses.extend(losses)
             done = batch.get(("next", "done")).reshape(-1)
             finished = int(done.sum())
-            metrics: dict[str, float] = {"train/epsilon": agent.epsilon}
+            metrics: dict[str, float] = {"train/epsilon": agent.epsilon, "train/lr": agent.learning_rate}
             if losses:
                 metrics["train/loss"] = float(np.mean(losses))
             if finished:

@@ -10,7 +10,9 @@ class AgentConfig:
     kind: str = "dqn"
     hidden: list[int] = field(default_factory=lambda: [256, 256])  # units per hidden layer
     activation: str = "relu"  # relu | tanh | elu
-    lr: float = 1.0e-3  # Adam learning rate
+    lr: float = 1.0e-3  # Adam learning rate (at the start, with lr_final)
+    lr_final: float | None = None  # learning rate after lr_anneal_frames (linear); null = constant lr
+    lr_anneal_frames: int = 2_000_000  # env frames over which the learning rate falls to lr_final
     gamma: float = 0.99  # discount per 0.1 s step
     batch_size: int = 256  # transitions per gradient step
     replay_size: int = 200_000  # transitions kept (LazyTensorStorage)
@@ -34,3 +36,8 @@ class AgentConfig:
     warmup_frames: int = 2_000  # frames collected before the first gradient step
     frames_per_round: int = 160_000  # env frames of training per curriculum round
     keep_replay_across_layouts: bool = True  # keep old layouts' transitions when the layout changes
+    # Rehearsal: this fraction of every batch comes from an archive of the earlier training layouts'
+    # transitions (an equal share of rehearsal_size each, sampled from the replay as training
+    # leaves a layout); 0 = off, every batch from the replay.
+    rehearsal_fraction: float = 0.0
+    rehearsal_size: int = 100_000  # transitions archived over all earlier layouts

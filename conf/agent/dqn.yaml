@@ -5,7 +5,7 @@ hidden: [256, 256]          # units per hidden layer
 activation: relu
 lr: 1.0e-3                  # Adam
 lr_final: null              # the learning rate falls linearly from lr to this; null = constant lr
-lr_anneal_frames: 2000000   # env frames of that fall (a 30-minute run trains 3.5-4.5 M)
+lr_anneal_frames: 3000000   # env frames of that fall (a 30-minute run trains 3.5-4.5 M)
 gamma: 0.99                 # per 0.1 s step; γ 0.95 learned far less in the pre-study
 batch_size: 256             # transitions per gradient step
 replay_size: 200000         # transitions

@@ -12,7 +12,7 @@ class AgentConfig:
     activation: str = "relu"  # relu | tanh | elu
     lr: float = 1.0e-3  # Adam learning rate (at the start, with lr_final)
     lr_final: float | None = None  # learning rate after lr_anneal_frames (linear); null = constant lr
-    lr_anneal_frames: int = 2_000_000  # env frames over which the learning rate falls to lr_final
+    lr_anneal_frames: int = 3_000_000  # env frames over which the learning rate falls to lr_final
     gamma: float = 0.99  # discount per 0.1 s step
     batch_size: int = 256  # transitions per gradient step
     replay_size: int = 200_000  # transitions kept (LazyTensorStorage)

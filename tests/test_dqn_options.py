@@ -194,6 +194,7 @@ def test_advantage_learning_off_leaves_the_sample_alone():
     ("agent.lr_final=0.01", "agent.lr_final"),
     ("agent.lr_final=0", "agent.lr_final"),
     ("agent.lr_anneal_frames=0", "agent.lr_anneal_frames"),
+    ("agent.eps_spread=-1", "agent.eps_spread"),
 ])
 def test_bad_options_are_refused(override, message):
     cfg = load_config(["experiment=smoke", override])
@@ -273,3 +274,24 @@ def test_learning_rate_falls_linearly_to_lr_final_over_its_frames_then_stays():
     constant = DQNAgent(load_config(["experiment=smoke"]).agent, 30, 6, observation_scale(2.83, 0.04, 8))
     constant.counters.frames = 10**9
     assert constant.learning_rate == pytest.approx(float(constant.cfg.lr))
+
+
+def test_eps_spread_gives_each_robot_its_own_ape_x_epsilon():
+    cfg = load_config(["experiment=smoke", "agent.num_robots=4", "agent.frames_per_batch=64", "agent.eps_spread=3",
+                       "agent.eps_init=0.5", "agent.eps_final=0.5"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    expected = torch.tensor([0.5, 0.5**2, 0.5**3, 0.5**4])  # ε^(1 + 3·i/3)
+    assert torch.allclose(agent.exploration.robot_epsilons(), expected)
+    obs = TensorDict({STACK_KEY: torch.rand(4, 30)}, batch_size=[4])
+    greedy = agent.actor(obs.clone())["action"]
+    calls = 3000
+    differs = torch.stack([agent.policy(obs.clone())["action"] != greedy for _ in range(calls)]).float().mean(0)
+    # a random action is the greedy one 1 time in 6
+    assert differs.tolist() == pytest.approx((expected * 5 / 6).tolist(), abs=0.02)
+    shared = DQNAgent(load_config(["experiment=smoke", "agent.num_robots=4", "agent.frames_per_batch=64",
+                                   "agent.eps_init=0.5", "agent.eps_final=0.5"]).agent,
+                      30, 6, observation_scale(2.83, 0.04, 8))
+    greedy = shared.actor(obs.clone())["action"]
+    differs = torch.stack([shared.policy(obs.clone())["action"] != greedy for _ in range(calls)]).float().mean(0)
+    assert differs.tolist() == pytest.approx([0.5 * 5 / 6] * 4, abs=0.03)

@@ -163,3 +163,23 @@ def test_derive_seed_is_stable_and_distinct():
     seeds = {derive_seed(r, k) for r in range(5) for k in range(20)}
     assert len(seeds) == 100 and all(0 <= s < 2**32 for s in seeds)
     assert math.isfinite(derive_seed(3, 4))
+
+
+@pytest.mark.parametrize("name", [f"v{i}" for i in range(1, 10)])
+def test_fine_preset_keeps_every_validation_layouts_structure(name):
+    """conf/mutation/fine.yaml (the CPU default): each child obstacle stays within 5 σ = 5 cm of a
+    parent obstacle of its shape, so a grid's child is a grid with gaps, and no V fails to mutate."""
+    from fbcl.config.loader import load_config
+
+    fine = load_config(["mutation=fine"]).mutation
+    assert (fine.sigma_x, fine.sigma_y) == (0.01, 0.01)
+    parent = resolve_layout_ref(name)
+    centres = {kind: np.array([[o.x, o.y] for o in parent.obstacles if isinstance(o, kind)]).reshape(-1, 2)
+               for kind in (Circle, Rectangle)}
+    for seed in range(3):
+        child = mutate_layout(parent, seed, fine, "T2")
+        assert layout_violations(child) == []
+        for o in child.obstacles:
+            nearest = np.hypot(*(centres[type(o)] - [o.x, o.y]).T).min()
+            assert nearest < 0.05, (name, seed, o)
+        assert abs(len(child.obstacles) - len(parent.obstacles)) <= 5 * fine.sigma_n

@@ -28,6 +28,10 @@ grad_clip: 10.0             # max gradient norm, 0 = off
 eps_init: 1.0               # ε at the start (the paper does not give ε_init)
 eps_final: 0.1              # paper Table 3
 eps_anneal_frames: 200000   # env frames of linear annealing (1.25 rounds)
+# Ape-X per-robot ε: robot i of N explores with ε^(1 + eps_spread·i/(N − 1)), so at ε 0.1 and a
+# spread of 3 the robots range from 0.1 to 1e-4 and a third of them act all but greedily; their
+# loops last long enough to be cut as immobile and punished. 0 = one ε for every robot.
+eps_spread: 0.0
 reward_scale: 0.01          # rewards x 1/100 for learning (±100 terminal rewards become ±1)
 # 128 robots, 32 updates per 512 frames: 1/16 update per frame. Updates, not physics, set the pace,
 # so 4x the robots gives 4x the frames in about the same wall time; measured (n=5, 4 rounds,

@@ -22,7 +22,9 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
 from torch import nn
-from torchrl.data import Categorical, LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.data import Categorical, Composite, LazyTensorStorage, TensorDictReplayBuffer
+from torchrl.envs.utils import ExplorationType, exploration_type
+from tensordict.utils import expand_as_right
 from torchrl.modules import MLP, EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate
 
@@ -81,6 +83,8 @@ def check_agent_config(agent: Any) -> None:
         raise ConfigError(f"agent.tau: {agent.tau} must lie in (0, 1]")
     if not 0.0 <= float(agent.get("ema_decay", 0.0)) < 1.0:
         raise ConfigError(f"agent.ema_decay: {agent.ema_decay} must lie in [0, 1) (0 = off)")
+    if not 0.0 <= float(agent.get("eps_spread", 0.0)):
+        raise ConfigError(f"agent.eps_spread: {agent.eps_spread} must be >= 0 (0 = one ε for every robot)")
     if not 0.0 <= float(agent.get("rehearsal_fraction", 0.0)) < 1.0:
         raise ConfigError(f"agent.rehearsal_fraction: {agent.rehearsal_fraction} must lie in [0, 1) "
                           f"(0 = off)")
@@ -215,9 +219,11 @@ class DQNAgent:
                                          scale, dueling=bool(agent_cfg.get("dueling", False))).to(self.device)
         spec = Categorical(n_actions, device=self.device)
         self.actor = QValueActor(self.q_network, in_keys=[STACK_KEY], spec=spec)
-        self.exploration = EGreedyModule(spec, eps_init=float(agent_cfg.eps_init),
-                                         eps_end=float(agent_cfg.eps_final),
-                                         annealing_num_steps=int(agent_cfg.eps_anneal_frames))
+        self.exploration = SpreadEGreedyModule(spec, eps_init=float(agent_cfg.eps_init),
+                                               eps_end=float(agent_cfg.eps_final),
+                                               annealing_num_steps=int(agent_cfg.eps_anneal_frames),
+                                               spread=float(agent_cfg.get("eps_spread", 0.0)),
+                                               robots=int(agent_cfg.num_robots))
         self.policy = TensorDictSequential(self.actor, self.exploration)
         self.loss = DQNLoss(self.actor, loss_function=agent_cfg.loss, delay_value=True,
                             double_dqn=bool(agent_cfg.double_dqn))
@@ -411,6 +417,38 @@ class DQNAgent:
 
     def load_replay(self, directory: str) -> None:
         self.replay.loads(directory)
+
+
+class SpreadEGreedyModule(EGreedyModule):
+    """ε-greedy with one ε per robot, Ape-X style (Horgan et al. 2018): robot i of N explores with
+    ``ε^(1 + spread·i/(N − 1))`` where ε is the annealed schedule; spread 0 = every robot at ε.
+
+    Why: at one shared ε 0.1 a random action comes every 10 steps, so the greedy policy's loops
+    (turning left and right in front of an obstacle, the commonest validation failure) rarely last
+    the 150 steps that end an episode as immobile, and training never pays for them. With a spread
+    some robots act all but greedily, and their loops are punished where validation would fail.
+    Batches of another size than N robots (none in fbcl) use the shared ε.
+    """
+
+    def __init__(self, spec: Categorical, *, eps_init: float, eps_end: float, annealing_num_steps: int,
+                 spread: float = 0.0, robots: int = 1) -> None:
+        super().__init__(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=annealing_num_steps)
+        self.spread = float(spread)
+        self.register_buffer("exponents", 1.0 + self.spread * torch.linspace(0.0, 1.0, max(int(robots), 1)))
+
+    def robot_epsilons(self) -> torch.Tensor:
+        return self.eps.clamp_min(0.0) ** self.exponents
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.spread == 0.0 or tensordict.batch_dims != 1 or tensordict.shape[0] != self.exponents.numel() \
+                or exploration_type() not in (ExplorationType.RANDOM, None):
+            return super().forward(tensordict)
+        action = tensordict.get(self.action_key)
+        explore = torch.rand(tensordict.shape, device=action.device) < self.robot_epsilons().to(action.device)
+        spec = self.spec[self.action_key] if isinstance(self.spec, Composite) else self.spec
+        random_action = spec.rand(tensordict.shape).to(action.device)
+        tensordict.set(self.action_key, torch.where(expand_as_right(explore, action), random_action, action))
+        return tensordict
 
 
 class RehearsalArchive:

@@ -29,6 +29,8 @@ class AgentConfig:
     eps_init: float = 1.0  # ε at the start of training (and of a new layout, if restarted)
     eps_final: float = 0.1  # ε after annealing (paper Table 3)
     eps_anneal_frames: int = 200_000  # env frames over which ε falls linearly
+    # Ape-X per-robot ε: robot i of N explores with ε^(1 + eps_spread·i/(N − 1)); 0 = one shared ε
+    eps_spread: float = 0.0
     reward_scale: float = 0.01  # rewards are multiplied by this before learning
     num_robots: int = 128  # robots per training world (one batched env)
     frames_per_batch: int = 512  # env frames per collector batch (a multiple of num_robots)

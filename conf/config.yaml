@@ -6,7 +6,7 @@ defaults:
   - world: arena
   - obstacles: t1
   - validation: paper
-  - mutation: paper
+  - mutation: fine     # Algorithm 2 with a 1 cm centre jitter; mutation=paper for the paper's 0.1 m
   - agent: dqn
   - curriculum: feedback
   - policy: apf

@@ -3,6 +3,7 @@
 # "not in the paper" with the choice made here.
 defaults:
   - override /agent: paper     # 1024/512/6, lr 1e-3, γ 0.95, batch 1024, replay 1e6, C = 1000, ε_final 0.1
+  - override /mutation: paper  # σ_x = σ_y = 0.1 m (the CPU profile uses mutation=fine)
 curriculum:
   n_train: 4                   # N_env^train
   p_success: 0.99              # P_success

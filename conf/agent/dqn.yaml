@@ -4,7 +4,9 @@ kind: dqn
 hidden: [256, 256]          # units per hidden layer
 activation: relu
 lr: 1.0e-3                  # Adam
-lr_final: null              # the learning rate falls linearly from lr to this; null = constant lr
+# The learning rate falls linearly from lr to lr_final; null = constant lr. Measured 1e-4 (one
+# 30-minute seed): V1 steadied at 0.985 without passing, mean 0.952 against 0.950 (docs/results.md).
+lr_final: null
 lr_anneal_frames: 3000000   # env frames of that fall (a 30-minute run trains 3.5-4.5 M)
 gamma: 0.99                 # per 0.1 s step; γ 0.95 learned far less in the pre-study
 batch_size: 256             # transitions per gradient step
@@ -31,6 +33,8 @@ eps_anneal_frames: 200000   # env frames of linear annealing (1.25 rounds)
 # Ape-X per-robot ε: robot i of N explores with ε^(1 + eps_spread·i/(N − 1)), so at ε 0.1 and a
 # spread of 3 the robots range from 0.1 to 1e-4 and a third of them act all but greedily; their
 # loops last long enough to be cut as immobile and punished. 0 = one ε for every robot.
+# Measured 3 (two 30-minute seeds): the loops went, collisions came; mean 0.929 and 0.897
+# against 0.943 and 0.950 (docs/results.md).
 eps_spread: 0.0
 reward_scale: 0.01          # rewards x 1/100 for learning (±100 terminal rewards become ±1)
 # 128 robots, 32 updates per 512 frames: 1/16 update per frame. Updates, not physics, set the pace,
@@ -46,6 +50,7 @@ keep_replay_across_layouts: true
 # Rehearsal against forgetting: this fraction of every batch comes from an archive of the earlier
 # training layouts' transitions (a uniform sample of the replay as training leaves each layout, an
 # equal share of rehearsal_size per layout); 0 = off. The 200 k replay holds 1.25 rounds, so
-# without it a long retrain in one layout trains on that layout alone.
+# without it a long retrain in one layout trains on that layout alone. Measured 0.25 (one
+# 30-minute seed): V1/V2 still flickered; mean 0.915 against 0.950 (docs/results.md).
 rehearsal_fraction: 0.0
 rehearsal_size: 100000      # transitions archived over all earlier layouts

@@ -1,8 +1,9 @@
 """A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, Hard/SoftUpdate, replay.
 
 Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets,
-advantage learning (a wider action gap), an EMA of the weights for validation to play, and
-rehearsal (a share of every batch from an archive of the earlier training layouts' transitions).
+advantage learning (a wider action gap), an EMA of the weights for validation to play, rehearsal
+(a share of every batch from an archive of the earlier training layouts' transitions), a linearly
+falling learning rate and Ape-X per-robot ε. docs/results.md has what each measured.
 
 The env emits SI units; the network's first layer normalizes them (distance by the arena
 diagonal, bearing by π, IR readings by their range), so checkpoints carry their normalization.
@@ -21,10 +22,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictSequential
+from tensordict.utils import expand_as_right
 from torch import nn
 from torchrl.data import Categorical, Composite, LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.envs.utils import ExplorationType, exploration_type
-from tensordict.utils import expand_as_right
 from torchrl.modules import MLP, EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate
 
@@ -427,6 +428,7 @@ class SpreadEGreedyModule(EGreedyModule):
     (turning left and right in front of an obstacle, the commonest validation failure) rarely last
     the 150 steps that end an episode as immobile, and training never pays for them. With a spread
     some robots act all but greedily, and their loops are punished where validation would fail.
+    (Measured: the loops went but collisions came; off by default, docs/results.md.)
     Batches of another size than N robots (none in fbcl) use the shared ε.
     """
 

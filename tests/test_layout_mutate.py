@@ -183,3 +183,11 @@ def test_fine_preset_keeps_every_validation_layouts_structure(name):
             nearest = np.hypot(*(centres[type(o)] - [o.x, o.y]).T).min()
             assert nearest < 0.05, (name, seed, o)
         assert abs(len(child.obstacles) - len(parent.obstacles)) <= 5 * fine.sigma_n
+
+
+@pytest.mark.parametrize("overrides, sigma_xy", [([], 0.01), (["experiment=paper"], 0.1), (["mutation=paper"], 0.1)])
+def test_default_mutation_is_fine_and_the_paper_preset_restores_the_papers(overrides, sigma_xy):
+    from fbcl.config.loader import load_config
+
+    mutation = load_config(overrides).mutation
+    assert (mutation.sigma_x, mutation.sigma_y, mutation.sigma_n, mutation.sigma_r) == (sigma_xy, sigma_xy, 8.0, 0.01)

@@ -44,8 +44,9 @@ def check_agent_config(agent: Any) -> None:
     """Clear errors for values that cannot train, before any simulation runs."""
     positive_ints = ["batch_size", "replay_size", "target_update_interval", "num_robots",
                      "frames_per_batch", "updates_per_batch", "frames_per_round", "eps_anneal_frames"]
-    for key in positive_ints:
-        value = agent[key]
+    optional_ints = ["n_step", "lr_anneal_frames", "rehearsal_size"]  # absent from older agent configs
+    for key in positive_ints + optional_ints:
+        value = agent[key] if key in positive_ints else agent.get(key, 1)
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ConfigError(f"agent.{key}: {value!r} must be an integer >= 1")
     if not agent.hidden or any(int(h) < 1 for h in agent.hidden):
@@ -59,9 +60,6 @@ def check_agent_config(agent: Any) -> None:
     if lr_final is not None and not 0 < float(lr_final) <= float(agent.lr):
         raise ConfigError(f"agent.lr_final: {lr_final} must lie in (0, agent.lr = {agent.lr}] "
                           f"(null = a constant agent.lr)")
-    lr_frames = agent.get("lr_anneal_frames", 1)
-    if isinstance(lr_frames, bool) or not isinstance(lr_frames, int) or lr_frames < 1:
-        raise ConfigError(f"agent.lr_anneal_frames: {lr_frames!r} must be an integer >= 1 (env frames)")
     if not 0.0 <= float(agent.gamma) < 1.0:
         raise ConfigError(f"agent.gamma: {agent.gamma} must lie in [0, 1)")
     if agent.frames_per_batch % agent.num_robots:
@@ -75,26 +73,15 @@ def check_agent_config(agent: Any) -> None:
         raise ConfigError(f"agent.kind: {agent.kind!r}; allowed: ['dqn']")
     if int(agent.warmup_frames) < 0:
         raise ConfigError(f"agent.warmup_frames: {agent.warmup_frames} must be >= 0")
-    n_step = agent.get("n_step", 1)
-    if isinstance(n_step, bool) or not isinstance(n_step, int) or n_step < 1:
-        raise ConfigError(f"agent.n_step: {n_step!r} must be an integer >= 1")
     if agent.get("target_update", "hard") not in _TARGET_UPDATES:
         raise ConfigError(f"agent.target_update: {agent.target_update!r}; allowed: {list(_TARGET_UPDATES)}")
     if not 0.0 < float(agent.get("tau", 0.005)) <= 1.0:
         raise ConfigError(f"agent.tau: {agent.tau} must lie in (0, 1]")
-    if not 0.0 <= float(agent.get("ema_decay", 0.0)) < 1.0:
-        raise ConfigError(f"agent.ema_decay: {agent.ema_decay} must lie in [0, 1) (0 = off)")
+    for key in ("ema_decay", "advantage_learning", "rehearsal_fraction"):  # options that 0 turns off
+        if not 0.0 <= float(agent.get(key, 0.0)) < 1.0:
+            raise ConfigError(f"agent.{key}: {agent[key]} must lie in [0, 1) (0 = off)")
     if not 0.0 <= float(agent.get("eps_spread", 0.0)):
         raise ConfigError(f"agent.eps_spread: {agent.eps_spread} must be >= 0 (0 = one ε for every robot)")
-    if not 0.0 <= float(agent.get("rehearsal_fraction", 0.0)) < 1.0:
-        raise ConfigError(f"agent.rehearsal_fraction: {agent.rehearsal_fraction} must lie in [0, 1) "
-                          f"(0 = off)")
-    size = agent.get("rehearsal_size", 1)
-    if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-        raise ConfigError(f"agent.rehearsal_size: {size!r} must be an integer >= 1 (transitions)")
-    if not 0.0 <= float(agent.get("advantage_learning", 0.0)) < 1.0:
-        raise ConfigError(f"agent.advantage_learning: {agent.advantage_learning} must lie in [0, 1) "
-                          f"(0 = off)")
 
 
 class ObservationScale(nn.Module):

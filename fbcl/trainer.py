@@ -98,7 +98,15 @@ def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
         layout_from_config(cfg.obstacles, **arena_params(cfg))  # it must load and pass its checks
     if int(cfg.torch_threads) < 0:
         raise ConfigError(f"torch_threads: {cfg.torch_threads} must be >= 0 (0 = torch's default)")
+    every = _train_metrics_every(cfg)
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ConfigError(f"logger.train_metrics_every: {every!r} must be an integer >= 1 (collector batches)")
     return suite, robot
+
+
+def _train_metrics_every(cfg: DictConfig) -> object:
+    logger = cfg.get("logger")
+    return 8 if logger is None else logger.get("train_metrics_every", 8)
 
 
 def _obstacles_name(cfg: DictConfig) -> str | None:
@@ -303,7 +311,8 @@ class CurriculumTrainer:
                           int(self.cfg.agent.num_robots), seed=derive_layout_seed(self.seed, 10_000 + round_no))
             stop = lambda: self.controller.out_of_budget(self.agent.counters.frames, self._wall(start)) is not None  # noqa: E731
             stats = train_round(self.agent, world, frames, seed=derive_layout_seed(self.seed, 20_000 + round_no),
-                                on_batch=self._log_train, label=f"round {round_no} {layout.name}",
+                                on_batch=self._log_train, metrics_every=int(_train_metrics_every(self.cfg)),
+                                label=f"round {round_no} {layout.name}",
                                 should_stop=stop) if frames > 0 else None
             train_wall = time.perf_counter() - t0
             t1 = time.perf_counter()

@@ -252,6 +252,80 @@ def test_rehearsal_mixes_its_fraction_into_every_batch_once_a_layout_is_archived
     assert len(agent.update(3)) == 3
 
 
+def test_rehearsal_batches_keep_the_n_step_counts():
+    # without steps_to_next_obs the bootstrap of an n-step return would be discounted by γ, not γ^n
+    cfg = load_config(["experiment=smoke", "agent.rehearsal_fraction=0.5", "agent.batch_size=8",
+                       "agent.n_step=3", "agent.warmup_frames=0"])
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    agent.observe(collector_batch([[1.0] * 8] * 4, [[False] * 8] * 4))
+    agent.end_of_data()
+    agent.archive_layout("T1")
+    agent.observe(collector_batch([[1.0] * 8] * 4, [[False] * 8] * 4))
+    sample = agent.sample()
+    assert sample.shape == (8,)
+    assert set(sample["steps_to_next_obs"].reshape(-1).tolist()) <= {1, 2, 3}
+    assert (sample["steps_to_next_obs"] == 3).any()
+
+
+def random_transitions(n: int, n_step: int, seed: int = 0) -> TensorDict:
+    """n stored transitions with random stacks, actions, rewards, terminations and step counts."""
+    gen = torch.Generator().manual_seed(seed)
+    scale = torch.tensor([2.0, 3.0] + [0.04] * 8).repeat(3)
+    obs, nxt = torch.rand(n, 30, generator=gen) * scale, torch.rand(n, 30, generator=gen) * scale
+    terminated = torch.rand(n, 1, generator=gen) < 0.3
+    data = {STACK_KEY: obs, "action": torch.randint(0, 6, (n,), generator=gen),
+            "next": TensorDict({STACK_KEY: nxt, "reward": torch.randn(n, 1, generator=gen),
+                                "done": terminated.clone(), "terminated": terminated}, batch_size=[n])}
+    if n_step > 1:
+        data["steps_to_next_obs"] = torch.randint(1, n_step + 1, (n, 1), generator=gen)
+    return TensorDict(data, batch_size=[n])
+
+
+@pytest.mark.parametrize("options", [
+    [],  # the defaults: double DQN, 5-step, advantage learning 0.9, l2
+    ["agent.double_dqn=false"],
+    ["agent.advantage_learning=0"],
+    ["agent.n_step=1"],
+    ["agent.loss=smooth_l1"],
+    ["agent.dueling=true"],
+    ["agent=paper"],
+])
+def test_fused_loss_equals_torchrls_dqn_loss_in_value_and_gradient(options):
+    cfg = load_config(["experiment=smoke", *options])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    # a target network that differs from the online one, as it does between hard updates
+    with torch.no_grad():
+        for p in agent.loss.target_value_network_params.values(True, True):
+            p.add_(0.05 * torch.randn_like(p))
+    sample = random_transitions(64, int(cfg.agent.n_step))
+
+    def loss_and_grads(loss_fn):
+        agent.optimizer.zero_grad(set_to_none=True)
+        loss = loss_fn(sample)
+        loss.backward()
+        return loss.detach(), [p.grad.clone() for p in agent.q_network.parameters()]
+
+    fused, fused_grads = loss_and_grads(agent.td_loss)
+    reference, reference_grads = loss_and_grads(agent.reference_loss)
+    assert fused.item() == pytest.approx(reference.item(), rel=1e-5, abs=1e-7)
+    assert fused.item() > 0
+    for a, b in zip(fused_grads, reference_grads):
+        assert torch.allclose(a, b, rtol=1e-4, atol=1e-7)
+
+
+def test_fused_loss_uses_the_target_network_for_bootstrap_and_action_gap():
+    cfg = load_config(["experiment=smoke"])
+    torch.manual_seed(0)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    sample = random_transitions(32, int(cfg.agent.n_step))
+    before = agent.td_loss(sample).item()
+    with torch.no_grad():  # moving the target alone must change the loss
+        for p in agent.loss.target_value_network_params.values(True, True):
+            p.mul_(1.5)
+    assert agent.td_loss(sample).item() != pytest.approx(before, rel=1e-3)
+
+
 def test_rehearsal_off_archives_nothing():
     cfg = load_config(["experiment=smoke", "agent.n_step=1"])
     assert cfg.agent.rehearsal_fraction == 0.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
 from fbcl.agents.dqn import DQNAgent, observation_scale
@@ -42,3 +43,21 @@ def test_dqn_learns_to_reach_the_goal():
     assert random.success_rate < 0.3
     assert learned.success_rate >= 0.8, learned.counts()
     assert learned.success_rate >= random.success_rate + 0.5
+
+
+def test_training_metrics_come_every_few_batches_as_means_over_them():
+    cfg = load_config([*SMALL_TASK, "agent.warmup_frames=0", "agent.updates_per_batch=2", "agent.n_step=1",
+                       "agent.batch_size=32"])
+    layout = resolve_layout_ref("t1")
+    world = make_world(cfg, layout, num_robots=16)
+    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8))
+    calls: list[tuple[dict[str, float], int]] = []
+    stats = train_round(agent, world, 10 * 64, seed=0, metrics_every=4,
+                        on_batch=lambda metrics, frames: calls.append((metrics, frames)))
+    # 10 batches of 64 frames: after batches 4 and 8, and the round's last two at its end
+    assert [frames for _, frames in calls] == [256, 512, 640]
+    assert stats.updates == 20
+    per_call_losses = [stats.losses[0:8], stats.losses[8:16], stats.losses[16:20]]
+    for (metrics, _), losses in zip(calls, per_call_losses):
+        assert metrics["train/loss"] == pytest.approx(float(np.mean(losses)))
+        assert {"train/epsilon", "train/lr", "train/frames_per_s"} <= set(metrics)

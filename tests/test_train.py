@@ -143,6 +143,7 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
     ("agent.batch_size=0", "agent.batch_size"),
     ("agent.frames_per_round=-5", "agent.frames_per_round"),
     ("curriculum.max_frames=0", "max_frames"),
+    ("logger.train_metrics_every=0", "logger.train_metrics_every"),
 ])
 def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
     monkeypatch.chdir(tmp_path)

@@ -37,6 +37,8 @@ log = logging.getLogger(__name__)
 _ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
 _REPLAY_KEYS = [STACK_KEY, "action", ("next", STACK_KEY), ("next", "reward"), ("next", "done"),
                 ("next", "terminated")]
+# what a stored transition holds: the collector's keys, plus the n-step count where n_step > 1
+_TRANSITION_KEYS = [*_REPLAY_KEYS, "steps_to_next_obs"]
 _TARGET_UPDATES = ("hard", "soft")
 
 
@@ -303,7 +305,7 @@ class DQNAgent:
         """The training layout is changing: keep a random share of the replay as ``layout_name``'s
         rehearsal chunk (only with agent.rehearsal_fraction > 0)."""
         if float(self.cfg.get("rehearsal_fraction", 0.0)) > 0.0 and len(self.replay):
-            self.rehearsal.add(layout_name, self.replay[torch.arange(len(self.replay))].select(*_REPLAY_KEYS),
+            self.rehearsal.add(layout_name, self.replay[torch.arange(len(self.replay))].select(*_TRANSITION_KEYS, strict=False),
                                generator=generator)
             log.info("rehearsal archive: %s", ", ".join(f"{n} {c}" for n, c in self.rehearsal.counts().items()))
 
@@ -314,7 +316,7 @@ class DQNAgent:
         n_old = int(round(float(self.cfg.get("rehearsal_fraction", 0.0)) * batch)) if len(self.rehearsal) else 0
         if n_old == 0:
             return self.replay.sample(batch_size=batch)
-        recent = self.replay.sample(batch_size=batch - n_old).select(*_REPLAY_KEYS)
+        recent = self.replay.sample(batch_size=batch - n_old).select(*_TRANSITION_KEYS, strict=False)
         return torch.cat([recent, self.rehearsal.sample(n_old)], dim=0)
 
     @property
@@ -326,13 +328,57 @@ class DQNAgent:
         progress = min(1.0, self.counters.frames / int(self.cfg.lr_anneal_frames))
         return lr + (float(final) - lr) * progress
 
+    def td_loss(self, sample: TensorDictBase) -> torch.Tensor:
+        """The loss of :meth:`reference_loss`, computed on plain tensors in three network calls.
+
+        Why: at this network size TorchRL's DQNLoss spends about a third of an update in tensordict
+        bookkeeping and parameter swaps (measured with benchmarks/bench_train.py), and updates take
+        ~90 % of a training round. Same targets: R − α(max_b Q'(s,b) − Q'(s,a)) +
+        γ^m (1 − terminated) Q'(s', a*), a* = argmax Q(s') for double DQN, else argmax Q'(s');
+        tests/test_dqn_options.py checks loss and gradients against DQNLoss.
+        """
+        obs = sample.get(STACK_KEY)
+        next_obs = sample.get(("next", STACK_KEY))
+        action = sample.get("action").long().reshape(-1, 1)
+        reward = sample.get(("next", "reward")).reshape(-1)
+        not_terminated = (~sample.get(("next", "terminated")).reshape(-1)).to(reward.dtype)
+        steps = sample.get("steps_to_next_obs", None)
+        discount = torch.full_like(reward, float(self.cfg.gamma))
+        if steps is not None:
+            discount = discount ** steps.reshape(-1).to(reward.dtype)
+        alpha = float(self.cfg.get("advantage_learning", 0.0))
+        n = obs.shape[0]
+        with torch.no_grad():
+            with self.loss.target_value_network_params.to_module(self.loss.value_network,
+                                                                 preserve_module_state=False):
+                target_q = self.q_network(torch.cat([next_obs, obs]) if alpha > 0.0 else next_obs)
+            next_target_q = target_q[:n]
+            if self.cfg.double_dqn:
+                next_action = self.q_network(next_obs).argmax(-1, keepdim=True)
+                next_value = next_target_q.gather(-1, next_action).squeeze(-1)
+            else:
+                next_value = next_target_q.max(-1).values
+            if alpha > 0.0:
+                start_target_q = target_q[n:]
+                reward = reward - alpha * (start_target_q.max(-1).values
+                                           - start_target_q.gather(-1, action).squeeze(-1))
+            target = reward + discount * not_terminated * next_value
+        predicted = self.q_network(obs).gather(-1, action).squeeze(-1)
+        if self.cfg.loss == "smooth_l1":
+            return torch.nn.functional.smooth_l1_loss(predicted, target)
+        return torch.nn.functional.mse_loss(predicted, target)
+
+    def reference_loss(self, sample: TensorDictBase) -> torch.Tensor:
+        """TorchRL's DQNLoss on the advantage-corrected sample: the definition :meth:`td_loss`
+        is tested against."""
+        return self.loss(self.action_gap_correction(sample))["loss"]
+
     def update(self, steps: int) -> list[float]:
         losses = []
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
         for _ in range(steps):
-            sample = self.action_gap_correction(self.sample())
-            loss = self.loss(sample)["loss"]
+            loss = self.td_loss(self.sample())
             self.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             if float(self.cfg.grad_clip) > 0:

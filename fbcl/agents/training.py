@@ -48,6 +48,28 @@ class RoundStats:
 BatchCallback = Callable[[dict[str, float], int], None]
 
 
+@dataclass
+class _MetricsWindow:
+    """The training metrics of the collector batches since the last on_batch call."""
+
+    batches: int = 0
+    losses: list[float] = field(default_factory=list)
+    rewards: list[float] = field(default_factory=list)
+    successes: list[bool] = field(default_factory=list)
+
+    def flush(self, agent: DQNAgent, stats: RoundStats) -> dict[str, float]:
+        metrics: dict[str, float] = {"train/epsilon": agent.epsilon, "train/lr": agent.learning_rate,
+                                     "train/frames_per_s": stats.frames_per_s}
+        if self.losses:
+            metrics["train/loss"] = float(np.mean(self.losses))
+        if self.rewards:
+            metrics["train/episode_reward"] = float(np.mean(self.rewards))
+            metrics["train/episode_success"] = float(np.mean(self.successes))
+        self.batches = 0
+        self.losses, self.rewards, self.successes = [], [], []
+        return metrics
+
+
 def training_env(world: World) -> TransformedEnv:
     return TransformedEnv(EpuckEnv(world), Compose(
         CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]),
@@ -55,11 +77,15 @@ def training_env(world: World) -> TransformedEnv:
 
 
 def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
-                on_batch: BatchCallback | None = None, log_every_s: float = 10.0,
+                on_batch: BatchCallback | None = None, metrics_every: int = 1, log_every_s: float = 10.0,
                 label: str = "train", should_stop: Callable[[], bool] | None = None) -> RoundStats:
     """Collect ``frames`` env frames in ``world`` with ε-greedy exploration, learning as they come.
 
-    ``should_stop`` is asked after every batch (a budget ran out mid-round): the round ends there.
+    ``on_batch(metrics, frames)`` gets the training metrics every ``metrics_every`` collector
+    batches and at the round's end: loss, episode reward and success are means over the batches
+    since the last call, the rest are the latest values. (One MLflow write per batch cost ~5 % of a
+    round on 2 cores.) ``should_stop`` is asked after every batch (a budget ran out mid-round): the
+    round ends there.
     """
     cfg = agent.cfg
     per_batch = int(cfg.frames_per_batch)
@@ -71,6 +97,7 @@ def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
     stats = RoundStats()
     start = time.perf_counter()
     progress = Progress(total=frames, label=label, unit="frames", log_every_s=log_every_s)
+    window = _MetricsWindow()
     try:
         for batch in collector:
             agent.observe(batch)
@@ -78,11 +105,10 @@ def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
             stats.frames += batch.numel()
             stats.updates += len(losses)
             stats.losses.extend(losses)
+            window.losses.extend(losses)
+            window.batches += 1
             done = batch.get(("next", "done")).reshape(-1)
             finished = int(done.sum())
-            metrics: dict[str, float] = {"train/epsilon": agent.epsilon, "train/lr": agent.learning_rate}
-            if losses:
-                metrics["train/loss"] = float(np.mean(losses))
             if finished:
                 rewards = batch.get(("next", "episode_reward")).reshape(-1)[done].tolist()
                 outcomes = batch.get(("next", OUTCOME_KEY)).reshape(-1)[done].tolist()
@@ -92,18 +118,20 @@ def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
                 for code in outcomes:
                     if code > 0:
                         stats.outcomes[OUTCOMES[code]] += 1
-                metrics["train/episode_reward"] = float(np.mean(rewards))
-                metrics["train/episode_success"] = float(np.mean([c == 1 for c in outcomes]))
+                window.rewards.extend(rewards)
+                window.successes.extend(c == 1 for c in outcomes)
             stats.wall_s = time.perf_counter() - start
-            metrics["train/frames_per_s"] = stats.frames_per_s
             recent = stats.episode_rewards[-100:]
             progress.update(batch.numel(), reward=float(np.mean(recent)) if recent else float("nan"),
                             eps=agent.epsilon)
-            if on_batch is not None:
-                on_batch(metrics, agent.counters.frames)
-            if should_stop is not None and should_stop():
+            stop = should_stop is not None and should_stop()
+            if on_batch is not None and (window.batches >= metrics_every or stop):
+                on_batch(window.flush(agent, stats), agent.counters.frames)
+            if stop:
                 log.info("%s: a budget ran out after %d frames; ending the round", label, stats.frames)
                 break
+        if on_batch is not None and window.batches:
+            on_batch(window.flush(agent, stats), agent.counters.frames)
     finally:
         agent.end_of_data()  # n-step transitions still waiting for later steps
         collector.shutdown()

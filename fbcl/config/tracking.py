@@ -18,5 +18,8 @@ class LoggerConfig:
     artifact_location: Optional[str] = None
     run_name: Optional[str] = None  # null: "<command>" plus the job's command-line overrides
     parent_run_id: Optional[str] = None  # nest this run under that run (pipeline stages)
+    # collector batches (agent.frames_per_batch frames each) per write of the train/... metrics,
+    # which are means over those batches; one SQLite write costs ~7 ms, a batch ~130 ms
+    train_metrics_every: int = 8
     max_param_list: int = 32  # lists of scalars longer than this are not params (see config/resolved.yaml)
     handle_sigterm: bool = True  # a `kill` ends the run KILLED instead of leaving it RUNNING

@@ -51,6 +51,7 @@ keep_replay_across_layouts: true
 # training layouts' transitions (a uniform sample of the replay as training leaves each layout, an
 # equal share of rehearsal_size per layout); 0 = off. The 200 k replay holds 1.25 rounds, so
 # without it a long retrain in one layout trains on that layout alone. Measured 0.25 (one
-# 30-minute seed): V1/V2 still flickered; mean 0.915 against 0.950 (docs/results.md).
+# 30-minute seed, session 4) with a bug since fixed (batches lost their n-step counts): mean
+# 0.915 against 0.950; not re-measured (docs/results.md).
 rehearsal_fraction: 0.0
 rehearsal_size: 100000      # transitions archived over all earlier layouts

@@ -1,5 +1,9 @@
 """A DQN on TorchRL parts: QValueActor on an MLP, EGreedyModule, DQNLoss, Hard/SoftUpdate, replay.
 
+DQNLoss holds the online and target parameters that Hard/SoftUpdate move; the loss an update
+minimizes is computed on plain tensors (:meth:`DQNAgent.td_loss`, faster at this network size)
+and tested equal to DQNLoss's in value and gradient.
+
 Options (conf/agent): double DQN, a dueling head, n-step returns, hard or soft (Polyak) targets,
 advantage learning (a wider action gap), an EMA of the weights for validation to play, rehearsal
 (a share of every batch from an archive of the earlier training layouts' transitions), a linearly

@@ -28,6 +28,7 @@ from omegaconf import DictConfig
 
 from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round
+from fbcl.config.tracking import LoggerConfig
 from fbcl.curriculum import CurriculumController, validate_curriculum_config
 from fbcl.curriculum.controller import derive_layout_seed, furthest_round
 from fbcl.errors import ConfigError
@@ -105,8 +106,9 @@ def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
 
 
 def _train_metrics_every(cfg: DictConfig) -> object:
+    default = LoggerConfig.train_metrics_every  # configs without a logger node (tests, notebooks)
     logger = cfg.get("logger")
-    return 8 if logger is None else logger.get("train_metrics_every", 8)
+    return default if logger is None else logger.get("train_metrics_every", default)
 
 
 def _obstacles_name(cfg: DictConfig) -> str | None:

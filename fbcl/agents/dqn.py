@@ -309,8 +309,8 @@ class DQNAgent:
         """The training layout is changing: keep a random share of the replay as ``layout_name``'s
         rehearsal chunk (only with agent.rehearsal_fraction > 0)."""
         if float(self.cfg.get("rehearsal_fraction", 0.0)) > 0.0 and len(self.replay):
-            self.rehearsal.add(layout_name, self.replay[torch.arange(len(self.replay))].select(*_TRANSITION_KEYS, strict=False),
-                               generator=generator)
+            stored = self.replay[torch.arange(len(self.replay))].select(*_TRANSITION_KEYS, strict=False)
+            self.rehearsal.add(layout_name, stored, generator=generator)
             log.info("rehearsal archive: %s", ", ".join(f"{n} {c}" for n, c in self.rehearsal.counts().items()))
 
     def sample(self) -> TensorDictBase:
@@ -335,9 +335,9 @@ class DQNAgent:
     def td_loss(self, sample: TensorDictBase) -> torch.Tensor:
         """The loss of :meth:`reference_loss`, computed on plain tensors in three network calls.
 
-        Why: at this network size TorchRL's DQNLoss spends about a third of an update in tensordict
-        bookkeeping and parameter swaps (measured with benchmarks/bench_train.py), and updates take
-        ~90 % of a training round. Same targets: R − α(max_b Q'(s,b) − Q'(s,a)) +
+        Why: updates take ~90 % of a training round, and at this network size TorchRL's DQNLoss
+        spends 8 % (2 torch threads) to 19 % (1 thread) of an update in tensordict bookkeeping and
+        parameter swaps (benchmarks/bench_train.py). Same targets: R − α(max_b Q'(s,b) − Q'(s,a)) +
         γ^m (1 − terminated) Q'(s', a*), a* = argmax Q(s') for double DQN, else argmax Q'(s');
         tests/test_dqn_options.py checks loss and gradients against DQNLoss.
         """

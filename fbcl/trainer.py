@@ -29,12 +29,13 @@ from omegaconf import DictConfig
 from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round
 from fbcl.config.tracking import LoggerConfig
-from fbcl.curriculum import CurriculumController, validate_curriculum_config
+from fbcl.curriculum import CurriculumController, revisit_plan, validate_curriculum_config
 from fbcl.curriculum.controller import derive_layout_seed, furthest_round
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
 from fbcl.world.arena import World
+from fbcl.world.group import WorldGroup
 from fbcl.world.robot import RobotSpec, WorldSpec
 
 log = logging.getLogger(__name__)
@@ -56,6 +57,7 @@ class RoundRecord:
     decision: dict[str, Any]
     episode_rewards: list[float] = field(default_factory=list)
     train_success_rate: float = 0.0
+    revisited: dict[str, int] = field(default_factory=dict)  # earlier layouts trained in: robots each
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -199,7 +201,9 @@ class CurriculumTrainer:
 
     # -------------------------------------------------------------- layouts
     def training_layout(self) -> Layout:
-        entry = self.controller.current_training_layout
+        return self._load_training_layout(self.controller.current_training_layout)
+
+    def _load_training_layout(self, entry) -> Layout:
         if entry.origin == "generated":
             return load_layout_file(entry.path)
         if entry.origin == "run_obstacles":
@@ -226,6 +230,34 @@ class CurriculumTrainer:
         self.controller.attach_layout(str(final_path), parent=parent.name, seed=int(seed))
         return {"name": layout.name, "path": path, "png": path.with_suffix(".png")}
 
+    def _training_world(self, layout: Layout, round_no: int) -> tuple[World | WorldGroup, dict[str, int]]:
+        """The round's training world: every robot in ``layout``, or with curriculum.revisit_fraction
+        a share of them in earlier training layouts (returned as {name: robots})."""
+        n = int(self.cfg.agent.num_robots)
+        seed = derive_layout_seed(self.seed, 10_000 + round_no)
+        earlier = list(self.controller.training_layouts[:-1])
+        plan = revisit_plan(n, float(self.cfg.curriculum.get("revisit_fraction", 0.0)), [t.name for t in earlier],
+                            int(self.cfg.curriculum.get("revisit_layouts", 4)),
+                            seed=derive_layout_seed(self.seed, 30_000 + round_no))
+        if not plan:
+            return World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout, n,
+                         seed=seed), {}
+        by_name = {t.name: t for t in earlier}
+        parts = [(layout, n - sum(count for _, count in plan))]
+        parts += [(self._load_training_layout(by_name[name]), count) for name, count in plan]
+        worlds: list[World] = []
+        try:
+            for part, count in parts:
+                worlds.append(World(self.robot, WorldSpec.from_config(self.cfg.world, goal=part.goal), part,
+                                    count, seed=seed))
+        except BaseException:
+            for w in worlds:
+                w.close()
+            raise
+        log.info("round %d: %d robots in %s, %s (curriculum.revisit_fraction)", round_no, parts[0][1],
+                 layout.name, ", ".join(f"{count} in {name}" for name, count in plan))
+        return WorldGroup(worlds), dict(plan)
+
     # -------------------------------------------------------------- budgets
     def _wall(self, start: float) -> float:
         return self.wall_before + (time.perf_counter() - start)
@@ -248,6 +280,8 @@ class CurriculumTrainer:
                                      "curriculum/id_val": record.decision["id_val"],
                                      "curriculum/frames": record.frames,
                                      "train/round_success_rate": record.train_success_rate}
+        if record.revisited:
+            metrics["curriculum/revisit_robots"] = sum(record.revisited.values())
         for entry in record.validated:
             for key in ("success_rate", "collision_rate", "timeout_rate", "immobile_rate"):
                 metrics[f"val/{entry['env']}/{key}"] = entry[key]
@@ -309,8 +343,7 @@ class CurriculumTrainer:
             layout = self.training_layout()
             frames = self._frames_for_round()
             t0 = time.perf_counter()
-            world = World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout,
-                          int(self.cfg.agent.num_robots), seed=derive_layout_seed(self.seed, 10_000 + round_no))
+            world, revisited = self._training_world(layout, round_no)
             stop = lambda: self.controller.out_of_budget(self.agent.counters.frames, self._wall(start)) is not None  # noqa: E731
             stats = train_round(self.agent, world, frames, seed=derive_layout_seed(self.seed, 20_000 + round_no),
                                 on_batch=self._log_train, metrics_every=int(_train_metrics_every(self.cfg)),
@@ -337,7 +370,8 @@ class CurriculumTrainer:
                                  train_frames=stats.frames if stats else 0, train_wall_s=train_wall,
                                  val_wall_s=val_wall, validated=validated, decision=decision.to_record(),
                                  episode_rewards=[float(r) for r in (stats.episode_rewards if stats else [])],
-                                 train_success_rate=stats.train_success_rate if stats else 0.0)
+                                 train_success_rate=stats.train_success_rate if stats else 0.0,
+                                 revisited=revisited)
             self.history.append(record)
             self.state.save(self.controller, self.agent, self.history, self._wall(start),
                             best=self._furthest_round() == round_no)

@@ -57,7 +57,8 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
             "plots/trajectories.png"} <= plots
 
 
-@pytest.mark.parametrize("extra", [(), ("agent.rehearsal_fraction=0.25",)], ids=["default", "rehearsal"])
+@pytest.mark.parametrize("extra", [(), ("agent.rehearsal_fraction=0.25",), ("curriculum.revisit_fraction=0.25",)],
+                         ids=["default", "rehearsal", "revisit"])
 def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
@@ -69,7 +70,7 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
     monkeypatch.chdir(split_dir)
     with pytest.raises(KeyboardInterrupt):
         train(smoke_cfg(split_dir, *extra), stop_after_rounds=1)
-    if extra:  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
+    if "rehearsal" in " ".join(extra):  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
         (state,) = (split_dir / "outputs" / "state").iterdir()
         assert (state / "rehearsal.pt").is_file()
     client = _client(split_dir)
@@ -89,6 +90,28 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
         assert len(steps) == len(set(steps)), f"{key} logged a step twice: {steps}"
     local = client.download_artifacts(resumed.run_id, "curriculum/decisions.jsonl", str(split_dir))
     assert [json.loads(line)["round"] for line in open(local)] == [1, 2, 3]
+
+
+def test_revisit_fraction_trains_a_share_of_the_robots_in_earlier_layouts(tmp_path, monkeypatch):
+    from fbcl.trainer import CurriculumTrainer
+
+    monkeypatch.chdir(tmp_path)
+    worlds = {}
+    original = CurriculumTrainer._training_world
+
+    def spy(self, layout, round_no):
+        world, revisited = original(self, layout, round_no)
+        worlds[round_no] = [(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])]
+        return world, revisited
+    monkeypatch.setattr(CurriculumTrainer, "_training_world", spy)
+    result = train(smoke_cfg(tmp_path, "curriculum.revisit_fraction=0.25"))
+    assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
+    assert worlds[1] == [("T1", 8)]  # nothing earlier in round 1
+    assert worlds[2] == [("T2", 6), ("T1", 2)]  # 0.25 of 8 robots
+    assert worlds[3][0] == ("T3", 6) and sorted(worlds[3][1:]) == [("T1", 1), ("T2", 1)]
+    client = _client(tmp_path)
+    history = client.get_metric_history(result.run_id, "curriculum/revisit_robots")
+    assert [(m.step, m.value) for m in history] == [(2, 2.0), (3, 2.0)]
 
 
 def _scripted_validation(monkeypatch, rates_by_round):
@@ -144,6 +167,9 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
     ("agent.frames_per_round=-5", "agent.frames_per_round"),
     ("curriculum.max_frames=0", "max_frames"),
     ("logger.train_metrics_every=0", "logger.train_metrics_every"),
+    ("curriculum.revisit_fraction=1.0", "curriculum.revisit_fraction"),
+    ("curriculum.revisit_fraction=-0.1", "curriculum.revisit_fraction"),
+    ("curriculum.revisit_layouts=0", "curriculum.revisit_layouts"),
 ])
 def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
     monkeypatch.chdir(tmp_path)

@@ -25,3 +25,9 @@ restart_exploration: false
 # highest success on the first failed V; also last/... logs the last network's pass), last = the
 # last round's. A "done" run's last network is its furthest. Measured (docs/results.md).
 final_network: best
+# Revisit earlier training layouts (not in the paper): this fraction of agent.num_robots trains in
+# earlier layouts of the run, split evenly over at most revisit_layouts of them, drawn at random
+# each round from the run seed. The 200 k replay holds about one round, so otherwise a long retrain
+# in the newest layout trains on it alone while V1..V3 drift. 0 = off (every robot in T_k).
+revisit_fraction: 0.0
+revisit_layouts: 4         # earlier training layouts per round at most

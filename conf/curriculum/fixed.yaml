@@ -14,3 +14,5 @@ layouts: [t1, t2, t3, t4]  # training layouts in order: conf/obstacles/ names or
 rounds_per_layout: null
 restart_exploration: true  # restart epsilon-greedy exploration at epsilon_init on advancing to the next layout
 final_network: best         # best (the furthest-validated round's network) | last; see feedback.yaml
+revisit_fraction: 0.0      # share of the robots in earlier listed layouts already trained in; see feedback.yaml
+revisit_layouts: 4         # earlier layouts per round at most

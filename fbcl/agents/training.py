@@ -20,6 +20,7 @@ from fbcl.agents.dqn import DQNAgent
 from fbcl.envs import FRAMES, OBSERVATION_KEY, OUTCOME_KEY, STACK_KEY, EpuckEnv
 from fbcl.progress import Progress
 from fbcl.world.arena import World
+from fbcl.world.group import WorldGroup
 from fbcl.world.robot import OUTCOMES
 
 log = logging.getLogger(__name__)
@@ -70,13 +71,13 @@ class _MetricsWindow:
         return metrics
 
 
-def training_env(world: World) -> TransformedEnv:
+def training_env(world: World | WorldGroup) -> TransformedEnv:
     return TransformedEnv(EpuckEnv(world), Compose(
         CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]),
         RewardSum(in_keys=["reward"], out_keys=["episode_reward"])))
 
 
-def train_round(agent: DQNAgent, world: World, frames: int, *, seed: int,
+def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed: int,
                 on_batch: BatchCallback | None = None, metrics_every: int = 1, log_every_s: float = 10.0,
                 label: str = "train", should_stop: Callable[[], bool] | None = None) -> RoundStats:
     """Collect ``frames`` env frames in ``world`` with ε-greedy exploration, learning as they come.

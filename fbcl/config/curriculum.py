@@ -56,6 +56,12 @@ class CurriculumConfig:
     # passed in order, then the highest success on the first failed one); "last" = the last one.
     # A run that ends "done" scores its last network either way (it is the furthest).
     final_network: str = "best"
+    # Revisiting earlier layouts against forgetting: this fraction of the training robots (of
+    # agent.num_robots) plays earlier training layouts of the run instead of the current one, split
+    # evenly over at most ``revisit_layouts`` of them, drawn at random each round from the run seed;
+    # 0 = every robot in the current layout (Algorithm 1 as the paper has it). In [0, 1).
+    revisit_fraction: float = 0.0
+    revisit_layouts: int = 4  # earlier training layouts per round at most (an integer >= 1)
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))
@@ -161,6 +167,12 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")
     if cfg.final_network not in FINAL_NETWORKS:
         raise ConfigError(f"curriculum.final_network: {cfg.final_network!r}; allowed: {list(FINAL_NETWORKS)}")
+    if not _is_number(cfg.revisit_fraction) or not 0.0 <= float(cfg.revisit_fraction) < 1.0:
+        raise ConfigError(f"curriculum.revisit_fraction: {cfg.revisit_fraction!r} must be in [0, 1) "
+                          f"(the fraction of training robots in earlier layouts; 0 = off)")
+    if not _is_int(cfg.revisit_layouts) or cfg.revisit_layouts < 1:
+        raise ConfigError(f"curriculum.revisit_layouts: {cfg.revisit_layouts!r} must be an integer >= 1 "
+                          f"(earlier training layouts revisited per round at most)")
     if not isinstance(cfg.initial, str) or not cfg.initial.strip():
         raise ConfigError(f"curriculum.initial: {cfg.initial!r} must name the first training layout, e.g. t1")
 

@@ -15,6 +15,7 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import CatFrames, EnvBase, TransformedEnv
 
 from fbcl.world.arena import World
+from fbcl.world.group import WorldGroup
 
 OBSERVATION_KEY = "observation"
 STACK_KEY = "observation_stack"  # the policy's input: three consecutive observations
@@ -27,7 +28,7 @@ class EpuckEnv(EnvBase):
 
     batch_locked = True
 
-    def __init__(self, world: World, device: str | torch.device = "cpu") -> None:
+    def __init__(self, world: World | WorldGroup, device: str | torch.device = "cpu") -> None:
         super().__init__(device=device, batch_size=torch.Size([world.num_robots]))
         self.world = world
         n = world.num_robots
@@ -85,7 +86,7 @@ class EpuckEnv(EnvBase):
         super().close(raise_if_closed=raise_if_closed)
 
 
-def stacked_env(world: World, device: str | torch.device = "cpu") -> TransformedEnv:
+def stacked_env(world: World | WorldGroup, device: str | torch.device = "cpu") -> TransformedEnv:
     """The env the policy sees: the base env plus a 3-frame stack ([s_{t-2}, s_{t-1}, s_t], 30 values).
 
     At a reset the stack is padded with copies of the first observation (CatFrames' "same" padding);

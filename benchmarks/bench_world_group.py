@@ -1,0 +1,70 @@
+"""What revisiting earlier layouts costs in collection: one world against a WorldGroup.
+
+    python benchmarks/bench_world_group.py                  # 128 robots: T4 alone vs T4 + 4 layouts
+    python benchmarks/bench_world_group.py --frames 40000 -- torch_threads=1
+
+``curriculum.revisit_fraction=0.25`` with 4 earlier layouts trains 96 robots in the current layout
+and 8 in each of 4 others, each layout its own PyBullet world. This times collection alone
+(agent.updates_per_batch=0, the policy still runs) for the same robots in one world and in such a
+group, and prints one JSON object with frames/s and ms per collector batch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+
+import torch
+from omegaconf import open_dict
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--frames", type=int, default=40_000, help="env frames per timed part")
+    parser.add_argument("--layouts", nargs="+", default=["t4", "t1", "t2", "t3", "v1"],
+                        help="the current layout first, then the revisited ones")
+    parser.add_argument("--fraction", type=float, default=0.25, help="share of the robots revisiting")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides")
+    args = parser.parse_args()
+
+    from fbcl.agents.dqn import DQNAgent, observation_scale
+    from fbcl.agents.training import set_torch_threads, train_round
+    from fbcl.config.loader import load_config
+    from fbcl.curriculum import revisit_plan
+    from fbcl.layouts.resolve import arena_params
+    from fbcl.layouts.suite import resolve_layout_ref
+    from fbcl.world.arena import World
+    from fbcl.world.group import WorldGroup
+    from fbcl.world.robot import specs_from_config
+
+    cfg = load_config(args.overrides)
+    set_torch_threads(int(cfg.torch_threads))
+    torch.manual_seed(int(cfg.seed))
+    layouts = [resolve_layout_ref(name, **arena_params(cfg)) for name in args.layouts]
+    robot, spec = specs_from_config(cfg, layouts[0])
+    scale = observation_scale(spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
+    agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions, scale=scale)
+    with open_dict(agent.cfg):
+        agent.cfg.updates_per_batch = 0
+    n = int(cfg.agent.num_robots)
+    plan = revisit_plan(n, args.fraction, [layout.name for layout in layouts[1:]], len(layouts) - 1, seed=0)
+    by_name = {layout.name: layout for layout in layouts[1:]}
+    counts = [(layouts[0], n - sum(c for _, c in plan))] + [(by_name[name], c) for name, c in plan]
+
+    one = train_round(agent, World(robot, spec, layouts[0], n, seed=0), args.frames, seed=1,
+                      label="one world", log_every_s=1e9)
+    group = train_round(agent, WorldGroup([World(robot, spec, layout, c, seed=0) for layout, c in counts]),
+                        args.frames, seed=1, label="world group", log_every_s=1e9)
+    batches = args.frames // int(cfg.agent.frames_per_batch)
+    print(json.dumps({
+        "machine": platform.processor() or platform.machine(), "torch_threads": torch.get_num_threads(),
+        "robots": n, "group": {layout.name: c for layout, c in counts},
+        "one_world_frames_per_s": round(one.frames_per_s), "group_frames_per_s": round(group.frames_per_s),
+        "one_world_ms_per_batch": round(1000 * one.wall_s / batches, 2),
+        "group_ms_per_batch": round(1000 * group.wall_s / batches, 2),
+    }, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -236,9 +236,8 @@ class CurriculumTrainer:
         n = int(self.cfg.agent.num_robots)
         seed = derive_layout_seed(self.seed, 10_000 + round_no)
         earlier = list(self.controller.training_layouts[:-1])
-        plan = revisit_plan(n, float(self.cfg.curriculum.get("revisit_fraction", 0.0)), [t.name for t in earlier],
-                            int(self.cfg.curriculum.get("revisit_layouts", 4)),
-                            seed=derive_layout_seed(self.seed, 30_000 + round_no))
+        plan = revisit_plan(n, float(self.cfg.curriculum.revisit_fraction), [t.name for t in earlier],
+                            int(self.cfg.curriculum.revisit_layouts), seed=derive_layout_seed(self.seed, 30_000 + round_no))
         if not plan:
             return World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout, n,
                          seed=seed), {}

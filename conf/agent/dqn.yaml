@@ -50,8 +50,8 @@ keep_replay_across_layouts: true
 # Rehearsal against forgetting: this fraction of every batch comes from an archive of the earlier
 # training layouts' transitions (a uniform sample of the replay as training leaves each layout, an
 # equal share of rehearsal_size per layout); 0 = off. The 200 k replay holds 1.25 rounds, so
-# without it a long retrain in one layout trains on that layout alone. Measured 0.25 (one
-# 30-minute seed, session 4) with a bug since fixed (batches lost their n-step counts): mean
-# 0.915 against 0.950; not re-measured (docs/results.md).
+# without it a long retrain in one layout trains on that layout alone. Measured 0.25 (two
+# 30-minute seeds, session 6, after a session-5 fix of its n-step counts): mean 0.919 and 0.928
+# against 0.943 and 0.950; the V1/V2 flicker stayed (docs/results.md).
 rehearsal_fraction: 0.0
 rehearsal_size: 100000      # transitions archived over all earlier layouts

@@ -29,5 +29,7 @@ final_network: best
 # earlier layouts of the run, split evenly over at most revisit_layouts of them, drawn at random
 # each round from the run seed. The 200 k replay holds about one round, so otherwise a long retrain
 # in the newest layout trains on it alone while V1..V3 drift. 0 = off (every robot in T_k).
+# Measured 0.25 (two 30-minute seeds, session 6): V1 first passed at round 11 and 9 instead of 6
+# and 3; mean 0.897 and 0.892 against 0.943 and 0.950 (docs/results.md).
 revisit_fraction: 0.0
 revisit_layouts: 4         # earlier training layouts per round at most

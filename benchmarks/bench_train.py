@@ -29,20 +29,15 @@ def main() -> None:
     parser.add_argument("overrides", nargs="*", help="Hydra overrides")
     args = parser.parse_args()
 
-    from fbcl.agents.dqn import DQNAgent, observation_scale
-    from fbcl.agents.training import set_torch_threads, train_round
+    from fbcl.agents.training import train_round
+    from fbcl.benchmarks import bench_agent
     from fbcl.config.loader import load_config
     from fbcl.layouts.resolve import arena_params, layout_from_config
     from fbcl.world.arena import World
-    from fbcl.world.robot import specs_from_config
 
     cfg = load_config(args.overrides)
-    set_torch_threads(int(cfg.torch_threads))
-    torch.manual_seed(int(cfg.seed))
     layout = layout_from_config(cfg.obstacles, **arena_params(cfg))
-    robot, world_spec = specs_from_config(cfg, layout)
-    scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
-    agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions, scale=scale)
+    robot, world_spec, agent = bench_agent(cfg, layout)
 
     def world() -> World:
         return World(robot, world_spec, layout, int(cfg.agent.num_robots), seed=int(cfg.seed))

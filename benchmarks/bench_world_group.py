@@ -28,23 +28,18 @@ def main() -> None:
     parser.add_argument("overrides", nargs="*", help="Hydra overrides")
     args = parser.parse_args()
 
-    from fbcl.agents.dqn import DQNAgent, observation_scale
-    from fbcl.agents.training import set_torch_threads, train_round
+    from fbcl.agents.training import train_round
+    from fbcl.benchmarks import bench_agent
     from fbcl.config.loader import load_config
     from fbcl.curriculum import revisit_plan
     from fbcl.layouts.resolve import arena_params
     from fbcl.layouts.suite import resolve_layout_ref
     from fbcl.world.arena import World
     from fbcl.world.group import WorldGroup
-    from fbcl.world.robot import specs_from_config
 
     cfg = load_config(args.overrides)
-    set_torch_threads(int(cfg.torch_threads))
-    torch.manual_seed(int(cfg.seed))
     layouts = [resolve_layout_ref(name, **arena_params(cfg)) for name in args.layouts]
-    robot, spec = specs_from_config(cfg, layouts[0])
-    scale = observation_scale(spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
-    agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions, scale=scale)
+    robot, spec, agent = bench_agent(cfg, layouts[0])
     with open_dict(agent.cfg):
         agent.cfg.updates_per_batch = 0
     n = int(cfg.agent.num_robots)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from fbcl.world._bullet import pybullet
@@ -76,3 +77,17 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
              row.robot_steps_per_s, row.floor_robot_steps_per_s,
              100 * row.robot_steps_per_s / row.floor_robot_steps_per_s)
     return row
+
+
+def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[Any, Any, Any]:
+    """(robot, world spec, fresh DQNAgent) for a training benchmark in ``layout``, with the
+    config's torch threads and seed applied, as ``fbcl train`` would build them."""
+    from fbcl.agents.dqn import DQNAgent, observation_scale
+    from fbcl.agents.training import set_torch_threads
+
+    set_torch_threads(int(cfg.torch_threads))
+    torch.manual_seed(int(cfg.seed))
+    robot, world_spec = specs_from_config(cfg, layout)
+    scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
+    agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions, scale=scale)
+    return robot, world_spec, agent

@@ -44,20 +44,21 @@ def main() -> None:
         agent.cfg.updates_per_batch = 0
     n = int(cfg.agent.num_robots)
     plan = revisit_plan(n, args.fraction, [layout.name for layout in layouts[1:]], len(layouts) - 1, seed=0)
-    by_name = {layout.name: layout for layout in layouts[1:]}
-    counts = [(layouts[0], n - sum(c for _, c in plan))] + [(by_name[name], c) for name, c in plan]
+    shares = [(layouts[0], n - sum(c for _, c in plan))] + [(layouts[1 + i], c) for i, c in plan]
 
+    train_round(agent, World(robot, spec, layouts[0], n, seed=0), 2 * int(cfg.agent.frames_per_batch), seed=0,
+                label="warm-up", log_every_s=1e9)
     one = train_round(agent, World(robot, spec, layouts[0], n, seed=0), args.frames, seed=1,
                       label="one world", log_every_s=1e9)
-    group = train_round(agent, WorldGroup([World(robot, spec, layout, c, seed=0) for layout, c in counts]),
+    group = train_round(agent, WorldGroup([World(robot, spec, layout, c) for layout, c in shares], seed=0),
                         args.frames, seed=1, label="world group", log_every_s=1e9)
-    batches = args.frames // int(cfg.agent.frames_per_batch)
+    per_batch = int(cfg.agent.frames_per_batch)
     print(json.dumps({
         "machine": platform.processor() or platform.machine(), "torch_threads": torch.get_num_threads(),
-        "robots": n, "group": {layout.name: c for layout, c in counts},
+        "robots": n, "group": {layout.name: c for layout, c in shares},
         "one_world_frames_per_s": round(one.frames_per_s), "group_frames_per_s": round(group.frames_per_s),
-        "one_world_ms_per_batch": round(1000 * one.wall_s / batches, 2),
-        "group_ms_per_batch": round(1000 * group.wall_s / batches, 2),
+        "one_world_ms_per_batch": round(1000 * one.wall_s / (one.frames // per_batch), 2),
+        "group_ms_per_batch": round(1000 * group.wall_s / (group.frames // per_batch), 2),
     }, indent=2))
 
 

@@ -5,17 +5,20 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from fbcl.world._bullet import pybullet
 import torch
 from omegaconf import DictConfig
 
-from fbcl.world.robot import specs_from_config
+from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
 from fbcl.world.arena import OBSTACLE_GROUP, World, sensor_rays
+
+if TYPE_CHECKING:
+    from fbcl.agents.dqn import DQNAgent
 
 log = logging.getLogger(__name__)
 
@@ -79,7 +82,7 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
     return row
 
 
-def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[Any, Any, Any]:
+def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, DQNAgent]:
     """(robot, world spec, fresh DQNAgent) for a training benchmark in ``layout``, with the
     config's torch threads and seed applied, as ``fbcl train`` would build them."""
     from fbcl.agents.dqn import DQNAgent, observation_scale

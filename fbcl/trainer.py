@@ -30,7 +30,7 @@ from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round
 from fbcl.config.tracking import LoggerConfig
 from fbcl.curriculum import CurriculumController, revisit_plan, validate_curriculum_config
-from fbcl.curriculum.controller import derive_layout_seed, furthest_round
+from fbcl.curriculum.controller import TrainingLayout, derive_layout_seed, furthest_round
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
@@ -203,7 +203,7 @@ class CurriculumTrainer:
     def training_layout(self) -> Layout:
         return self._load_training_layout(self.controller.current_training_layout)
 
-    def _load_training_layout(self, entry) -> Layout:
+    def _load_training_layout(self, entry: TrainingLayout) -> Layout:
         if entry.origin == "generated":
             return load_layout_file(entry.path)
         if entry.origin == "run_obstacles":
@@ -235,27 +235,31 @@ class CurriculumTrainer:
         a share of them in earlier training layouts (returned as {name: robots})."""
         n = int(self.cfg.agent.num_robots)
         seed = derive_layout_seed(self.seed, 10_000 + round_no)
-        earlier = list(self.controller.training_layouts[:-1])
+        earlier = self.controller.training_layouts[:-1]
         plan = revisit_plan(n, float(self.cfg.curriculum.revisit_fraction), [t.name for t in earlier],
-                            int(self.cfg.curriculum.revisit_layouts), seed=derive_layout_seed(self.seed, 30_000 + round_no))
+                            int(self.cfg.curriculum.revisit_layouts),
+                            seed=derive_layout_seed(self.seed, 30_000 + round_no))
         if not plan:
             return World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout, n,
                          seed=seed), {}
-        by_name = {t.name: t for t in earlier}
-        parts = [(layout, n - sum(count for _, count in plan))]
-        parts += [(self._load_training_layout(by_name[name]), count) for name, count in plan]
+        shares = [(layout, n - sum(count for _, count in plan))]
+        shares += [(self._load_training_layout(earlier[i]), count) for i, count in plan]
+        revisited: dict[str, int] = {}
+        for share_layout, count in shares[1:]:
+            revisited[share_layout.name] = revisited.get(share_layout.name, 0) + count
         worlds: list[World] = []
         try:
-            for part, count in parts:
-                worlds.append(World(self.robot, WorldSpec.from_config(self.cfg.world, goal=part.goal), part,
-                                    count, seed=seed))
+            for share_layout, count in shares:
+                spec = WorldSpec.from_config(self.cfg.world, goal=share_layout.goal)
+                worlds.append(World(self.robot, spec, share_layout, count))
+            group = WorldGroup(worlds, seed=seed)
         except BaseException:
             for w in worlds:
                 w.close()
             raise
-        log.info("round %d: %d robots in %s, %s (curriculum.revisit_fraction)", round_no, parts[0][1],
-                 layout.name, ", ".join(f"{count} in {name}" for name, count in plan))
-        return WorldGroup(worlds), dict(plan)
+        log.info("round %d: %d robots in %s, %s (curriculum.revisit_fraction)", round_no, shares[0][1],
+                 layout.name, ", ".join(f"{count} in {name}" for name, count in revisited.items()))
+        return group, revisited
 
     # -------------------------------------------------------------- budgets
     def _wall(self, start: float) -> float:
@@ -342,12 +346,13 @@ class CurriculumTrainer:
             layout = self.training_layout()
             frames = self._frames_for_round()
             t0 = time.perf_counter()
-            world, revisited = self._training_world(layout, round_no)
             stop = lambda: self.controller.out_of_budget(self.agent.counters.frames, self._wall(start)) is not None  # noqa: E731
-            stats = train_round(self.agent, world, frames, seed=derive_layout_seed(self.seed, 20_000 + round_no),
-                                on_batch=self._log_train, metrics_every=int(_train_metrics_every(self.cfg)),
-                                label=f"round {round_no} {layout.name}",
-                                should_stop=stop) if frames > 0 else None
+            stats, revisited = None, {}
+            if frames > 0:
+                world, revisited = self._training_world(layout, round_no)
+                stats = train_round(self.agent, world, frames, seed=derive_layout_seed(self.seed, 20_000 + round_no),
+                                    on_batch=self._log_train, metrics_every=int(_train_metrics_every(self.cfg)),
+                                    label=f"round {round_no} {layout.name}", should_stop=stop)
             train_wall = time.perf_counter() - t0
             t1 = time.perf_counter()
             validated = self._validate_in_order()

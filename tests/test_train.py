@@ -57,8 +57,12 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
             "plots/trajectories.png"} <= plots
 
 
-@pytest.mark.parametrize("extra", [(), ("agent.rehearsal_fraction=0.25",), ("curriculum.revisit_fraction=0.25",)],
-                         ids=["default", "rehearsal", "revisit"])
+@pytest.mark.parametrize("extra", [
+    (),
+    ("agent.rehearsal_fraction=0.25",),
+    # one of two earlier layouts in round 3: the resumed run must draw the same one
+    ("curriculum.revisit_fraction=0.25", "curriculum.revisit_layouts=1"),
+], ids=["default", "rehearsal", "revisit"])
 def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
@@ -70,7 +74,7 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
     monkeypatch.chdir(split_dir)
     with pytest.raises(KeyboardInterrupt):
         train(smoke_cfg(split_dir, *extra), stop_after_rounds=1)
-    if "rehearsal" in " ".join(extra):  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
+    if "agent.rehearsal_fraction=0.25" in extra:  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
         (state,) = (split_dir / "outputs" / "state").iterdir()
         assert (state / "rehearsal.pt").is_file()
     client = _client(split_dir)

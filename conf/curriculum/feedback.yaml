@@ -27,7 +27,7 @@ restart_exploration: false
 final_network: best
 # Revisit earlier training layouts (not in the paper): this fraction of agent.num_robots trains in
 # earlier layouts of the run, split evenly over at most revisit_layouts of them, drawn at random
-# each round from the run seed. The 200 k replay holds about one round, so otherwise a long retrain
+# each round from the run seed. The 200 k replay holds 1.25 rounds, so otherwise a long retrain
 # in the newest layout trains on it alone while V1..V3 drift. 0 = off (every robot in T_k).
 # Measured 0.25 (two 30-minute seeds, session 6): V1 first passed at round 11 and 9 instead of 6
 # and 3; mean 0.897 and 0.892 against 0.943 and 0.950 (docs/results.md).

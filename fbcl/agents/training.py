@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import torch
@@ -20,8 +20,10 @@ from fbcl.agents.dqn import DQNAgent
 from fbcl.envs import FRAMES, OBSERVATION_KEY, OUTCOME_KEY, STACK_KEY, EpuckEnv
 from fbcl.progress import Progress
 from fbcl.world.arena import World
-from fbcl.world.group import WorldGroup
 from fbcl.world.robot import OUTCOMES
+
+if TYPE_CHECKING:
+    from fbcl.world.group import WorldGroup
 
 log = logging.getLogger(__name__)
 
@@ -91,10 +93,14 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
     cfg = agent.cfg
     per_batch = int(cfg.frames_per_batch)
     frames = max(per_batch, int(np.ceil(frames / per_batch)) * per_batch)
-    env = training_env(world)
-    env.set_seed(seed)
-    collector = Collector(env, agent.policy, frames_per_batch=per_batch, total_frames=frames,
-                          device=agent.device, auto_register_policy_transforms=False)
+    try:
+        env = training_env(world)
+        env.set_seed(seed)
+        collector = Collector(env, agent.policy, frames_per_batch=per_batch, total_frames=frames,
+                              device=agent.device, auto_register_policy_transforms=False)
+    except BaseException:
+        world.close()  # the round owns the world (closed with the env below)
+        raise
     stats = RoundStats()
     start = time.perf_counter()
     progress = Progress(total=frames, label=label, unit="frames", log_every_s=log_every_s)

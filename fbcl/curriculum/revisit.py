@@ -2,28 +2,36 @@
 
 ``curriculum.revisit_fraction`` puts a share of the training robots in earlier training layouts
 of the run, so that a long retrain in the newest layout keeps meeting the old ones with the
-current policy (the replay buffer holds about one round). The draw is seeded from the run seed and
-the round, so an interrupted-and-resumed run revisits the same layouts.
+current policy (the 200 k replay holds 1.25 rounds). The draw is a function of a seed the runner
+derives from the run seed and the round, so an interrupted-and-resumed run revisits the same
+layouts; it ranks by SHA-256, not ``random``, whose ``sample`` may change between Python versions.
 """
 
 from __future__ import annotations
 
-import random
+import hashlib
 from collections.abc import Sequence
 
 
-def revisit_plan(num_robots: int, fraction: float, earlier: Sequence[str], max_layouts: int,
-                 seed: int) -> list[tuple[str, int]]:
-    """[(earlier layout name, robots)] for one round, in the order of ``earlier``; [] = none.
+def _rank(seed: int, index: int) -> bytes:
+    return hashlib.sha256(f"fbcl/curriculum/revisit/v1:{seed}:{index}".encode()).digest()
 
-    ``round(fraction * num_robots)`` robots are split as evenly as possible (the first picked get
-    the extra ones) over ``min(len(earlier), max_layouts)`` layouts drawn without replacement; the
-    current layout always keeps at least one robot and a revisited layout at least one.
+
+def revisit_plan(num_robots: int, fraction: float, earlier: Sequence[str], max_layouts: int,
+                 seed: int) -> list[tuple[int, int]]:
+    """[(index into ``earlier``, robots)] for one round, in run order; [] = nobody revisits.
+
+    ``round(fraction * num_robots)`` robots are split as evenly as possible over
+    ``min(len(earlier), max_layouts)`` layouts drawn without replacement (the earliest drawn get
+    the remainder); the current layout always keeps at least one robot and a revisited layout
+    gets at least one. Indices, not names, because a ``fixed`` list may name a layout twice.
     """
+    if max_layouts < 1:
+        raise ValueError(f"max_layouts: {max_layouts!r} must be >= 1")
     n_revisit = min(int(round(fraction * num_robots)), num_robots - 1)
     if n_revisit <= 0 or not earlier:
         return []
     k = min(len(earlier), max_layouts, n_revisit)
-    picked = sorted(random.Random(seed).sample(range(len(earlier)), k))
+    picked = sorted(sorted(range(len(earlier)), key=lambda i: _rank(seed, i))[:k])
     base, extra = divmod(n_revisit, k)
-    return [(earlier[i], base + (1 if j < extra else 0)) for j, i in enumerate(picked)]
+    return [(i, base + (1 if j < extra else 0)) for j, i in enumerate(picked)]

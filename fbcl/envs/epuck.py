@@ -7,6 +7,7 @@ resets arrive through ``_reset`` (TorchRL's collectors send it for the robots wh
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
@@ -15,7 +16,9 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import CatFrames, EnvBase, TransformedEnv
 
 from fbcl.world.arena import World
-from fbcl.world.group import WorldGroup
+
+if TYPE_CHECKING:
+    from fbcl.world.group import WorldGroup
 
 OBSERVATION_KEY = "observation"
 STACK_KEY = "observation_stack"  # the policy's input: three consecutive observations

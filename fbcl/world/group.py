@@ -8,40 +8,57 @@ Used by ``curriculum.revisit_fraction`` (a share of the training robots in earli
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
 
 from fbcl.errors import ConfigError
 from fbcl.world.arena import StepResult, World
+from fbcl.world.robot import RobotSpec
+
+_STEP_FIELDS = tuple(f.name for f in dataclasses.fields(StepResult))
+
+
+def _same_robot(a: RobotSpec, b: RobotSpec) -> bool:
+    return a is b or all(np.array_equal(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a))
 
 
 class WorldGroup:
-    """The :class:`World` interface the env uses (reset, step, observation, seed, close) over worlds."""
+    """The :class:`World` interface the env uses (reset, step, observation, seed, close) over worlds.
 
-    def __init__(self, worlds: Sequence[World]) -> None:
+    ``seed`` (optional) re-seeds every world at once, each from its own child of the seed, so no
+    two worlds share a random stream whatever seeds they were built with.
+    """
+
+    def __init__(self, worlds: Sequence[World], seed: int | None = None) -> None:
         self.worlds = list(worlds)
         if not self.worlds:
             raise ConfigError("WorldGroup: needs at least one world")
         first = self.worlds[0]
         for w in self.worlds[1:]:
             # One observation spec for the whole batch: the same robot, arena size and sensors.
-            if w.robot is not first.robot or w.spec.size != first.spec.size:
+            if not _same_robot(w.robot, first.robot) or w.spec.size != first.spec.size:
                 raise ConfigError(f"WorldGroup: layout {w.layout.name} has another robot or arena size "
-                                  f"than {first.layout.name}; every world must share one RobotSpec and size")
+                                  f"than {first.layout.name}; every world must share them")
         self.robot = first.robot
-        self.spec = first.spec  # robot-independent bounds only (size); goals are per world
+        # The env reads only the arena-wide bounds (size, max_goal_distance) from here; goals,
+        # rewards and limits are each world's own.
+        self.spec = first.spec
         counts = [w.num_robots for w in self.worlds]
         self.num_robots = int(sum(counts))
         self.offsets = np.concatenate([[0], np.cumsum(counts)])
         self._world_of = np.repeat(np.arange(len(self.worlds)), counts)
+        if seed is not None:
+            self.seed(seed)
 
     @property
     def layout_names(self) -> list[str]:
         return [w.layout.name for w in self.worlds]
 
-    def _split(self, idx: Sequence[int] | np.ndarray | None) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
-        """(global idx, [(world, positions in idx, local indices)]) for the worlds idx touches."""
+    def _split(self, idx: Sequence[int] | np.ndarray | None
+               ) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
+        """(group indices, [(world, positions within them, the world's own indices)])."""
         idx = np.arange(self.num_robots) if idx is None else np.asarray(idx, dtype=np.int64).reshape(-1)
         if idx.size and (idx.min() < 0 or idx.max() >= self.num_robots):
             raise IndexError(f"robot indices must lie in [0, {self.num_robots}), got {idx.tolist()}")
@@ -53,9 +70,12 @@ class WorldGroup:
         return idx, parts
 
     def seed(self, seed: int | None) -> None:
-        children = np.random.SeedSequence(seed).spawn(len(self.worlds)) if seed is not None else [None] * len(self.worlds)
+        if seed is None:
+            children = [None] * len(self.worlds)
+        else:
+            children = [int(c.generate_state(1)[0]) for c in np.random.SeedSequence(seed).spawn(len(self.worlds))]
         for w, child in zip(self.worlds, children):
-            w.seed(None if child is None else int(child.generate_state(1)[0]))
+            w.seed(child)
 
     def observation(self, idx: Sequence[int] | np.ndarray | None = None) -> np.ndarray:
         idx, parts = self._split(idx)
@@ -78,17 +98,25 @@ class WorldGroup:
 
     def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None
              ) -> StepResult:
+        """One step for robots ``idx``; all or nothing: bad input moves no world."""
         idx, parts = self._split(idx)
         actions = np.asarray(actions, dtype=np.int64).reshape(-1)
         if actions.shape[0] != idx.shape[0]:
             raise ValueError(f"step: {actions.shape[0]} actions for {idx.shape[0]} robots")
+        if actions.size and (actions.min() < 0 or actions.max() >= self.robot.n_actions):
+            raise ValueError(f"step: action indices must lie in [0, {self.robot.n_actions}), "
+                             f"got {np.unique(actions).tolist()}")
+        finished = [int(idx[where[i]]) for k, where, local in parts
+                    for i in np.flatnonzero(self.worlds[k].done[local])]
+        if finished:
+            raise RuntimeError(f"step: robots {sorted(finished)} finished their episode; reset them first")
         n = idx.size
         out = StepResult(observation=np.empty((n, 2 + self.robot.n_sensors)), reward=np.empty(n),
                          terminated=np.empty(n, dtype=bool), truncated=np.empty(n, dtype=bool),
                          outcome=np.empty(n, dtype=np.int64))
         for k, where, local in parts:
             part = self.worlds[k].step(actions[where], local)
-            for name in ("observation", "reward", "terminated", "truncated", "outcome"):
+            for name in _STEP_FIELDS:
                 getattr(out, name)[where] = getattr(part, name)
         return out
 

@@ -80,6 +80,16 @@ def circle_segments(radius: float, tolerance: float) -> int:
     return max(32, math.ceil(math.pi / math.acos(1.0 - tolerance / radius)))
 
 
+def check_step_actions(actions: Sequence[int] | np.ndarray, n_robots: int, n_actions: int) -> np.ndarray:
+    """The actions of one step as int64, refused unless one valid action index per robot."""
+    actions = np.asarray(actions, dtype=np.int64).reshape(-1)
+    if actions.shape[0] != n_robots:
+        raise ValueError(f"step: {actions.shape[0]} actions for {n_robots} robots")
+    if actions.size and (actions.min() < 0 or actions.max() >= n_actions):
+        raise ValueError(f"step: action indices must lie in [0, {n_actions}), got {np.unique(actions).tolist()}")
+    return actions
+
+
 class World:
     """N robots in one arena; every array attribute is indexed by robot."""
 
@@ -297,12 +307,7 @@ class World:
              ) -> StepResult:
         """Advance robots ``idx`` by one step of ``dt`` with the given action indices."""
         idx = self._index(idx)
-        actions = np.asarray(actions, dtype=np.int64).reshape(-1)
-        if actions.shape[0] != idx.shape[0]:
-            raise ValueError(f"step: {actions.shape[0]} actions for {idx.shape[0]} robots")
-        if actions.size and (actions.min() < 0 or actions.max() >= self.robot.n_actions):
-            raise ValueError(f"step: action indices must lie in [0, {self.robot.n_actions}), "
-                             f"got {np.unique(actions).tolist()}")
+        actions = check_step_actions(actions, idx.shape[0], self.robot.n_actions)
         if self.done[idx].any():
             raise RuntimeError(f"step: robots {idx[self.done[idx]].tolist()} finished their episode; "
                                f"reset them first")

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from fbcl.errors import ConfigError
-from fbcl.world.arena import StepResult, World
+from fbcl.world.arena import StepResult, World, check_step_actions
 from fbcl.world.robot import RobotSpec
 
 _STEP_FIELDS = tuple(f.name for f in dataclasses.fields(StepResult))
@@ -100,12 +100,7 @@ class WorldGroup:
              ) -> StepResult:
         """One step for robots ``idx``; all or nothing: bad input moves no world."""
         idx, parts = self._split(idx)
-        actions = np.asarray(actions, dtype=np.int64).reshape(-1)
-        if actions.shape[0] != idx.shape[0]:
-            raise ValueError(f"step: {actions.shape[0]} actions for {idx.shape[0]} robots")
-        if actions.size and (actions.min() < 0 or actions.max() >= self.robot.n_actions):
-            raise ValueError(f"step: action indices must lie in [0, {self.robot.n_actions}), "
-                             f"got {np.unique(actions).tolist()}")
+        actions = check_step_actions(actions, idx.shape[0], self.robot.n_actions)
         finished = [int(idx[where[i]]) for k, where, local in parts
                     for i in np.flatnonzero(self.worlds[k].done[local])]
         if finished:

@@ -49,6 +49,8 @@ class WorldGroup:
         self.num_robots = int(sum(counts))
         self.offsets = np.concatenate([[0], np.cumsum(counts)])
         self._world_of = np.repeat(np.arange(len(self.worlds)), counts)
+        # Every step of the env moves all robots: split "all" once, not per step.
+        self._all = self._split_indices(np.arange(self.num_robots))
         if seed is not None:
             self.seed(seed)
 
@@ -59,9 +61,14 @@ class WorldGroup:
     def _split(self, idx: Sequence[int] | np.ndarray | None
                ) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
         """(group indices, [(world, positions within them, the world's own indices)])."""
-        idx = np.arange(self.num_robots) if idx is None else np.asarray(idx, dtype=np.int64).reshape(-1)
+        if idx is None:
+            return self._all
+        idx = np.asarray(idx, dtype=np.int64).reshape(-1)
         if idx.size and (idx.min() < 0 or idx.max() >= self.num_robots):
             raise IndexError(f"robot indices must lie in [0, {self.num_robots}), got {idx.tolist()}")
+        return self._split_indices(idx)
+
+    def _split_indices(self, idx: np.ndarray) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
         owner = self._world_of[idx]
         parts = []
         for k in np.unique(owner):

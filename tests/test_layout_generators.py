@@ -6,7 +6,7 @@ import math
 import time
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from fbcl.layouts.checks import extent, layout_violations, min_pair_gap, point_distances, wall_gap
@@ -49,6 +49,7 @@ def test_scattered_meets_constraints(seed, count, radius, spread, min_gap, wall)
 @PROPS
 @given(radius=st.floats(0.01, 0.05), gap=st.floats(0.05, 0.3), stagger=st.booleans(),
        x0=st.floats(0.0, 0.6), y0=st.floats(0.0, 0.6), w=st.floats(0.3, 1.4), h=st.floats(0.3, 1.4))
+@example(radius=0.048828125, gap=0.25, stagger=True, x0=0.5, y0=0.5, w=0.5, h=1.0)  # found in a fresh clone
 def test_grid_meets_constraints(radius, gap, stagger, x0, y0, w, h):
     region = [x0, y0, min(x0 + w, 2.0), min(y0 + h, 2.0)]
     cfg = {"kind": "grid", "radius": radius, "gap": gap, "region": region, "stagger": stagger}
@@ -64,9 +65,11 @@ def test_grid_meets_constraints(radius, gap, stagger, x0, y0, w, h):
     if len(layout.obstacles) >= 2:
         g = min_pair_gap(layout.obstacles)
         assert g >= layout.min_gap - 1e-9  # declared gap = requested gap, rounded
-        # neighbours sit exactly `gap` apart (to 0.1 mm rounding) unless the grid has one row/col
+        # neighbours sit exactly `gap` apart (to 0.1 mm rounding) unless the grid has one row/col,
+        # or circles near the goal/starts were dropped (a 3x1 grid minus its middle: 2 pitches)
         src = layout.source
-        if src["rows"] > 1 or src["cols"] > 1:
+        if (src["rows"] > 1 or src["cols"] > 1) and not src["removed_near_goal_or_starts"] \
+                and not src["removed_excluded"]:
             assert g == pytest.approx(round(gap, 4), abs=2e-4)
 
 

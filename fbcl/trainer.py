@@ -29,7 +29,7 @@ from omegaconf import DictConfig
 from fbcl.agents.dqn import DQNAgent, check_agent_config, observation_scale
 from fbcl.agents.training import train_round
 from fbcl.config.tracking import LoggerConfig
-from fbcl.curriculum import CurriculumController, revisit_plan, validate_curriculum_config
+from fbcl.curriculum import CurriculumController, retrain_targets, revisit_plan, validate_curriculum_config
 from fbcl.curriculum.controller import TrainingLayout, derive_layout_seed, furthest_round
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
@@ -193,7 +193,7 @@ class CurriculumTrainer:
         torch.manual_seed(self.seed)
         scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
         self.agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions,
-                              scale=scale, device=str(cfg.device))
+                              scale=scale, device=str(cfg.device), turn_direction=robot.turn_direction)
         self.state = RunState(STATE_ROOT / tracker.config_hash)
         self.history: list[RoundRecord] = []
         self.wall_before = 0.0  # seconds spent in earlier launches of a resumed run
@@ -230,15 +230,33 @@ class CurriculumTrainer:
         self.controller.attach_layout(str(final_path), parent=parent.name, seed=int(seed))
         return {"name": layout.name, "path": path, "png": path.with_suffix(".png")}
 
+    def _revisit_plan(self, round_no: int) -> tuple[list[tuple[int, int]], str]:
+        """[(index into the earlier training layouts, robots)] for this round, and the option behind it."""
+        cur = self.cfg.curriculum
+        n = int(self.cfg.agent.num_robots)
+        earlier = self.controller.training_layouts[:-1]
+        draw_seed = derive_layout_seed(self.seed, 30_000 + round_no)
+        last = self.controller.last_decision
+        targets = retrain_targets(last.action if last else None, last.failed_env if last else None,
+                                  [t.parent for t in earlier])
+        fraction = float(cur.retrain_children_fraction)
+        if targets and fraction > 0:
+            plan = revisit_plan(n, fraction, [earlier[i].name for i in targets], int(cur.revisit_layouts),
+                                seed=draw_seed)
+            return [(targets[i], count) for i, count in plan], \
+                f"curriculum.retrain_children_fraction: {last.failed_env} failed again"
+        plan = revisit_plan(n, float(cur.revisit_fraction), [t.name for t in earlier], int(cur.revisit_layouts),
+                            seed=draw_seed)
+        return plan, "curriculum.revisit_fraction"
+
     def _training_world(self, layout: Layout, round_no: int) -> tuple[World | WorldGroup, dict[str, int]]:
         """The round's training world: every robot in ``layout``, or with curriculum.revisit_fraction
-        a share of them in earlier training layouts (returned as {name: robots})."""
+        or retrain_children_fraction a share of them in earlier training layouts (returned as
+        {name: robots})."""
         n = int(self.cfg.agent.num_robots)
         seed = derive_layout_seed(self.seed, 10_000 + round_no)
         earlier = self.controller.training_layouts[:-1]
-        plan = revisit_plan(n, float(self.cfg.curriculum.revisit_fraction), [t.name for t in earlier],
-                            int(self.cfg.curriculum.revisit_layouts),
-                            seed=derive_layout_seed(self.seed, 30_000 + round_no))
+        plan, why = self._revisit_plan(round_no)
         if not plan:
             return World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout, n,
                          seed=seed), {}
@@ -257,8 +275,8 @@ class CurriculumTrainer:
             for w in worlds:
                 w.close()
             raise
-        log.info("round %d: %d robots in %s, %s (curriculum.revisit_fraction)", round_no, shares[0][1],
-                 layout.name, ", ".join(f"{count} in {name}" for name, count in revisited.items()))
+        log.info("round %d: %d robots in %s, %s (%s)", round_no, shares[0][1], layout.name,
+                 ", ".join(f"{count} in {name}" for name, count in revisited.items()), why)
         return group, revisited
 
     # -------------------------------------------------------------- budgets

@@ -130,16 +130,72 @@ def _scripted_validation(monkeypatch, rates_by_round):
     monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
 
 
+def test_retrain_children_fraction_sends_a_share_to_the_failed_layouts_children(tmp_path, monkeypatch):
+    """T2 is made from V1, T3 from V4 and T4 from V7. When V1 fails again (round 3), round 4 puts a
+    quarter of the robots in T2; when V4 fails again in T4 (round 5), round 6 puts them in T3."""
+    from fbcl.trainer import CurriculumTrainer
+
+    monkeypatch.chdir(tmp_path)
+    script = [{"V1": 0.5}, {"V1": 1.0, "V4": 0.5}, {"V1": 0.5}, {"V1": 1.0, "V4": 1.0, "V7": 0.5},
+              {"V1": 1.0, "V4": 0.5}, {"V1": 0.5}]
+
+    def validate(self):
+        return [{"env": env, "success_rate": rate, "episodes": 8, "collision_rate": 1.0 - rate,
+                 "timeout_rate": 0.0, "immobile_rate": 0.0, "wall_s": 0.0}
+                for env, rate in script[self.controller.round].items()]
+    monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
+    worlds = {}
+    original = CurriculumTrainer._training_world
+
+    def spy(self, layout, round_no):
+        world, revisited = original(self, layout, round_no)
+        worlds[round_no] = [(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])]
+        return world, revisited
+    monkeypatch.setattr(CurriculumTrainer, "_training_world", spy)
+    result = train(smoke_cfg(tmp_path, "curriculum.retrain_children_fraction=0.25", "curriculum.max_rounds=6",
+                             "validation.envs=[v1,v4,v7]"))
+    assert [d["action"] for d in result.decisions] == ["new_env", "new_env", "retrain", "new_env", "retrain",
+                                                       "budget"]
+    assert [d["layout"]["parent"] for d in result.decisions if d["layout"]] == ["V1", "V4", "V7"]
+    assert worlds == {1: [("T1", 8)], 2: [("T2", 8)], 3: [("T3", 8)],
+                      4: [("T3", 6), ("T2", 2)],  # V1 failed again: its child T2
+                      5: [("T4", 8)],  # after a new_env: every robot in the new layout
+                      6: [("T4", 6), ("T3", 2)]}  # V4 failed again: its child T3
+    history = _client(tmp_path).get_metric_history(result.run_id, "curriculum/revisit_robots")
+    assert [(m.step, m.value) for m in history] == [(4, 2.0), (6, 2.0)]
+
+
+def test_turn_hysteresis_validates_with_a_stateful_policy_and_is_kept_in_the_checkpoint(tmp_path, monkeypatch):
+    from fbcl.agents.policy import TurnHysteresis
+    from fbcl.evaluation import runner
+
+    monkeypatch.chdir(tmp_path)
+    played = []
+    original = runner.play
+
+    def spy(world, starts, policy):
+        played.append(getattr(policy, "hysteresis", None))
+        return original(world, starts, policy)
+    monkeypatch.setattr(runner, "play", spy)
+    result = train(smoke_cfg(tmp_path, "agent.turn_hysteresis=0.2", "curriculum.max_rounds=1"))
+    assert played and all(isinstance(h, TurnHysteresis) and h.margin == 0.2 for h in played)
+    state = torch.load(result.checkpoint, weights_only=True)
+    assert state["agent_cfg"]["turn_hysteresis"] == 0.2
+
+
 def _greedy_weights(client, run_id, path, tmp_path):
     return torch.load(client.download_artifacts(run_id, path, str(tmp_path)), weights_only=True)["greedy_network"]
 
 
-@pytest.mark.parametrize("final_network, expected_round", [("best", 2), ("last", 3)])
+@pytest.mark.parametrize("final_network, expected_round, extra", [
+    ("best", 2, ()), ("last", 3, ()),
+    ("best", 2, ("agent.turn_hysteresis=0.2",)),  # the best network is reloaded with its margin and turns
+])
 def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, monkeypatch, final_network,
-                                                                    expected_round):
+                                                                    expected_round, extra):
     monkeypatch.chdir(tmp_path)
     _scripted_validation(monkeypatch, [0.25, 0.875, 0.5])
-    result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}"))
+    result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}", *extra))
     assert result.rounds == 3 and result.final_round == expected_round
     client = _client(tmp_path)
     run = client.get_run(result.run_id)
@@ -174,6 +230,9 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
     ("curriculum.revisit_fraction=1.0", "curriculum.revisit_fraction"),
     ("curriculum.revisit_fraction=-0.1", "curriculum.revisit_fraction"),
     ("curriculum.revisit_layouts=0", "curriculum.revisit_layouts"),
+    ("curriculum.retrain_children_fraction=1.0", "curriculum.retrain_children_fraction"),
+    ("curriculum.retrain_children_fraction=-0.5", "curriculum.retrain_children_fraction"),
+    ("agent.turn_hysteresis=-0.2", "agent.turn_hysteresis"),
 ])
 def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
     monkeypatch.chdir(tmp_path)

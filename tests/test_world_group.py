@@ -9,7 +9,7 @@ import pytest
 import torch
 from torchrl.envs.utils import check_env_specs
 
-from fbcl.curriculum import revisit_plan
+from fbcl.curriculum import retrain_targets, revisit_plan
 from fbcl.envs import stacked_env
 from fbcl.errors import ConfigError
 from fbcl.world import World
@@ -167,3 +167,19 @@ def test_revisit_plan_is_seeded_and_draws_every_layout_over_rounds():
 def test_revisit_plan_refuses_max_layouts_below_one():
     with pytest.raises(ValueError, match="max_layouts"):
         revisit_plan(128, 0.25, ["T1"], 0, seed=0)
+
+
+PARENTS = [None, "V1", "V1", "V2", "V6", "V1"]  # T1 (no parent), T2, T3 from V1, T4 from V2, ...
+
+
+@pytest.mark.parametrize("action, failed, expected", [
+    ("retrain", "V1", [1, 2, 5]),   # every layout made from V1, in run order
+    ("retrain", "V2", [3]),
+    ("retrain", "V3", []),          # V3 passed when first reached: it made no layout
+    ("new_env", "V1", []),          # only a retrain targets: new_env trains in the new layout
+    ("advance", "V1", []),
+    ("done", None, []),
+    (None, None, []),               # round 1: no decision yet
+])
+def test_retrain_targets(action, failed, expected):
+    assert retrain_targets(action, failed, PARENTS) == expected

@@ -55,3 +55,12 @@ keep_replay_across_layouts: true
 # against 0.943 and 0.950; the V1/V2 flicker stayed (docs/results.md).
 rehearsal_fraction: 0.0
 rehearsal_size: 100000      # transitions archived over all earlier layouts
+# Turn hysteresis of the greedy policy (validation, the final pass, rollouts; not ε-greedy
+# collection), in Q units (rewards x reward_scale, so a terminal reward is ±1): a robot whose last
+# action turned one way (TR, OL right; TL, OR left, from the wheel speeds) keeps it while its Q is
+# within this margin of the best action's, when the best one turns the other way. Against the
+# TL/TR swing in front of an obstacle that ends episodes immobile. 0 = plain argmax. Measured 0.2
+# (two 30-minute seeds beside the defaults, session 7): mean 0.894 and 0.955 against 0.939 and
+# 0.950; it removes most immobile episodes, but the curriculum then made other layouts
+# (docs/results.md).
+turn_hysteresis: 0.0

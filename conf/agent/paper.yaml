@@ -20,3 +20,4 @@ target_update: hard
 num_robots: 32
 frames_per_batch: 128
 updates_per_batch: 32
+turn_hysteresis: 0.0        # the paper's greedy policy: a plain argmax

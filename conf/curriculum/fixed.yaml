@@ -16,3 +16,4 @@ restart_exploration: true  # restart epsilon-greedy exploration at epsilon_init 
 final_network: best         # best (the furthest-validated round's network) | last; see feedback.yaml
 revisit_fraction: 0.0      # share of the robots in earlier listed layouts already trained in; see feedback.yaml
 revisit_layouts: 4         # earlier layouts per round at most
+retrain_children_fraction: 0.0  # unused by fixed (its listed layouts have no parent V); must be in [0, 1)

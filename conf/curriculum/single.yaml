@@ -14,3 +14,4 @@ restart_exploration: true  # unused by single (the training layout never changes
 final_network: best         # best (the furthest-validated round's network) | last; see feedback.yaml
 revisit_fraction: 0.0      # unused by single (there is no earlier layout); see feedback.yaml
 revisit_layouts: 4         # unused by single
+retrain_children_fraction: 0.0  # unused by single

@@ -7,7 +7,7 @@ from typing import Any
 
 import torch
 
-from fbcl.agents.dqn import GreedyPolicy, build_q_network, check_compatible
+from fbcl.agents.dqn import GreedyPolicy, build_q_network, check_compatible, greedy_hysteresis
 from fbcl.errors import ConfigError
 
 OBS_DIM, N_ACTIONS = 30, 6  # what the e-puck policy sees (3 x [d, θ, ps0..ps7]) and does
@@ -41,10 +41,14 @@ def load_checkpoint(path_or_uri: str, obs_dim: int = OBS_DIM, n_actions: int = N
 
 
 def load_greedy_policy(path_or_uri: str, device: str = "cpu", obs_dim: int = OBS_DIM,
-                       n_actions: int = N_ACTIONS, cfg: Any = None) -> GreedyPolicy:
+                       n_actions: int = N_ACTIONS, cfg: Any = None, turn_hysteresis: float | None = None,
+                       turn_direction: Any = None) -> GreedyPolicy:
     """The greedy policy of a checkpoint, refusing one whose observation or action sizes differ.
 
     ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
+    ``turn_hysteresis``: None = the checkpoint's own ``agent.turn_hysteresis`` (0 for checkpoints
+    from before the option), so it plays as its run's validation did; ``turn_direction``
+    (``RobotSpec.turn_direction``): None = the one saved in the checkpoint.
     """
     state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
     agent_cfg = state["agent_cfg"]
@@ -55,6 +59,9 @@ def load_greedy_policy(path_or_uri: str, device: str = "cpu", obs_dim: int = OBS
                               dueling=bool(agent_cfg.get("dueling", False)))
     network.load_state_dict(weights)
     network.eval().to(device)
-    policy = GreedyPolicy(network, device)
+    margin = agent_cfg.get("turn_hysteresis", 0.0) if turn_hysteresis is None else turn_hysteresis
+    if turn_direction is None:
+        turn_direction = state.get("turn_direction")  # the training robot's, saved by DQNAgent
+    policy = GreedyPolicy(network, device, hysteresis=greedy_hysteresis(margin, turn_direction))
     policy.name = f"dqn:{path_or_uri}"
     return policy

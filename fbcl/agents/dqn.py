@@ -33,6 +33,7 @@ from torchrl.envs.utils import ExplorationType, exploration_type
 from torchrl.modules import MLP, EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss, HardUpdate, SoftUpdate
 
+from fbcl.agents.policy import TurnHysteresis
 from fbcl.envs import FRAMES, STACK_KEY
 from fbcl.errors import ConfigError
 
@@ -86,8 +87,21 @@ def check_agent_config(agent: Any) -> None:
     for key in ("ema_decay", "advantage_learning", "rehearsal_fraction"):  # options that 0 turns off
         if not 0.0 <= float(agent.get(key, 0.0)) < 1.0:
             raise ConfigError(f"agent.{key}: {agent[key]} must lie in [0, 1) (0 = off)")
+    margin = agent.get("turn_hysteresis", 0.0)
+    if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not math.isfinite(margin) or margin < 0:
+        raise ConfigError(f"agent.turn_hysteresis: {margin!r} must be a number >= 0 (Q units; 0 = plain argmax)")
     if not 0.0 <= float(agent.get("eps_spread", 0.0)):
         raise ConfigError(f"agent.eps_spread: {agent.eps_spread} must be >= 0 (0 = one ε for every robot)")
+
+
+def greedy_hysteresis(margin: Any, turn_direction: np.ndarray | None) -> TurnHysteresis | None:
+    """The greedy policy's TurnHysteresis for ``agent.turn_hysteresis`` (None when 0)."""
+    if not float(margin or 0.0) > 0:
+        return None
+    if turn_direction is None:
+        raise ValueError("agent.turn_hysteresis > 0 needs the robot's turn directions: build the "
+                         "DQNAgent with turn_direction=RobotSpec.turn_direction")
+    return TurnHysteresis(float(margin), turn_direction)
 
 
 class ObservationScale(nn.Module):
@@ -204,10 +218,13 @@ class DQNAgent:
     """Network, target, optimizer, exploration and replay; one object the curriculum keeps."""
 
     def __init__(self, agent_cfg: Any, obs_dim: int, n_actions: int, scale: torch.Tensor,
-                 device: str = "cpu") -> None:
+                 device: str = "cpu", turn_direction: Any = None) -> None:
         check_agent_config(agent_cfg)
         self.cfg = agent_cfg
         self.obs_dim, self.n_actions = obs_dim, n_actions
+        # RobotSpec.turn_direction, for agent.turn_hysteresis; saved in checkpoints so that a loaded
+        # one plays as its run validated without knowing the robot
+        self.turn_direction = None if turn_direction is None else [int(d) for d in turn_direction]
         self.device = torch.device(device)
         self.q_network = build_q_network(obs_dim, n_actions, list(agent_cfg.hidden), agent_cfg.activation,
                                          scale, dueling=bool(agent_cfg.get("dueling", False))).to(self.device)
@@ -409,7 +426,9 @@ class DQNAgent:
         return self.q_network if self.ema_network is None else self.ema_network
 
     def greedy(self) -> "GreedyPolicy":
-        return GreedyPolicy(self.scored_network, self.device)
+        """The validation policy (with agent.turn_hysteresis, stateful)."""
+        return GreedyPolicy(self.scored_network, self.device,
+                            hysteresis=greedy_hysteresis(self.cfg.get("turn_hysteresis", 0.0), self.turn_direction))
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
@@ -417,6 +436,7 @@ class DQNAgent:
             "format": CHECKPOINT_FORMAT,
             "obs_dim": self.obs_dim,
             "n_actions": self.n_actions,
+            "turn_direction": self.turn_direction,  # None: the agent was built without the robot's
             "agent_cfg": OmegaConf.to_container(self.cfg, resolve=True) if isinstance(self.cfg, DictConfig) else dict(self.cfg),
             "q_network": self.q_network.state_dict(),
             # what a checkpoint's greedy policy plays; the online network unless agent.ema_decay > 0
@@ -546,15 +566,28 @@ def check_compatible(state: dict[str, Any], obs_dim: int, n_actions: int, source
 
 
 class GreedyPolicy:
-    """argmax_a Q(s, a) on numpy observation stacks: what validation plays."""
+    """argmax_a Q(s, a) on numpy observation stacks: what validation plays. With ``hysteresis``
+    (``agent.turn_hysteresis`` > 0) it is stateful: see ``fbcl.agents.policy.TurnHysteresis``."""
 
     name = "dqn"
 
-    def __init__(self, q_network: nn.Module, device: torch.device | str = "cpu") -> None:
+    def __init__(self, q_network: nn.Module, device: torch.device | str = "cpu",
+                 hysteresis: TurnHysteresis | None = None) -> None:
         self.q_network = q_network
         self.device = torch.device(device)
+        self.hysteresis = hysteresis
+        self.stateful = hysteresis is not None
+
+    def reset(self, num_robots: int) -> None:
+        if self.hysteresis is not None:
+            self.hysteresis.reset(num_robots)
 
     @torch.no_grad()
-    def act(self, observation_stack: np.ndarray) -> np.ndarray:
+    def act(self, observation_stack: np.ndarray, robots: np.ndarray | None = None) -> np.ndarray:
+        """Actions for a batch of stacks; ``robots`` (their robot indices) lets hysteresis remember
+        each robot's last action. Without it every row is a fresh decision (plain argmax)."""
         x = torch.as_tensor(np.asarray(observation_stack, dtype=np.float32), device=self.device)
-        return self.q_network(x).argmax(dim=-1).cpu().numpy().astype(np.int64)
+        q = self.q_network(x)
+        if self.hysteresis is None or robots is None:
+            return q.argmax(dim=-1).cpu().numpy().astype(np.int64)
+        return self.hysteresis.choose(q.cpu().numpy(), np.asarray(robots))

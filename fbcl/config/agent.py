@@ -43,3 +43,8 @@ class AgentConfig:
     # leaves a layout); 0 = off, every batch from the replay.
     rehearsal_fraction: float = 0.0
     rehearsal_size: int = 100_000  # transitions archived over all earlier layouts
+    # Turn hysteresis of the greedy policy (validation, final pass, rollouts; not ε-greedy
+    # collection), in Q units (rewards × reward_scale): a robot whose previous action turned one way
+    # keeps that action while its Q is within this margin of the best, instead of turning the other
+    # way; against TR/TL dithering in front of an obstacle. 0 = plain argmax.
+    turn_hysteresis: float = 0.0

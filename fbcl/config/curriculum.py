@@ -62,6 +62,12 @@ class CurriculumConfig:
     # 0 = every robot in the current layout (Algorithm 1 as the paper has it). In [0, 1).
     revisit_fraction: float = 0.0
     revisit_layouts: int = 4  # earlier training layouts per round at most (an integer >= 1)
+    # Targeted retrain (feedback): in the round after a retrain decision (V_i passed before and
+    # failed again), this fraction of agent.num_robots trains in the layouts made from V_i instead
+    # of the current one, split over at most ``revisit_layouts`` of them; it replaces
+    # revisit_fraction's random draw for that round. No such layout (V_i passed when first
+    # reached) = every robot in the current layout. 0 = off. In [0, 1).
+    retrain_children_fraction: float = 0.0
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))
@@ -170,6 +176,10 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     if not _is_number(cfg.revisit_fraction) or not 0.0 <= float(cfg.revisit_fraction) < 1.0:
         raise ConfigError(f"curriculum.revisit_fraction: {cfg.revisit_fraction!r} must be in [0, 1) "
                           f"(the fraction of training robots in earlier layouts; 0 = off)")
+    if not _is_number(cfg.retrain_children_fraction) or not 0.0 <= float(cfg.retrain_children_fraction) < 1.0:
+        raise ConfigError(f"curriculum.retrain_children_fraction: {cfg.retrain_children_fraction!r} must be "
+                          f"in [0, 1) (the fraction of training robots in the failed layout's children "
+                          f"after a retrain; 0 = off)")
     if not _is_int(cfg.revisit_layouts) or cfg.revisit_layouts < 1:
         raise ConfigError(f"curriculum.revisit_layouts: {cfg.revisit_layouts!r} must be an integer >= 1 "
                           f"(earlier training layouts revisited per round at most)")

@@ -1,5 +1,9 @@
 """Which earlier training layouts a round revisits, and with how many robots (pure logic).
 
+Two options share this: ``curriculum.revisit_fraction`` (earlier layouts drawn at random every
+round) and ``curriculum.retrain_children_fraction`` (after a retrain decision, the layouts made
+from the validation layout that failed; ``retrain_targets`` names them).
+
 ``curriculum.revisit_fraction`` puts a share of the training robots in earlier training layouts
 of the run, so that a long retrain in the newest layout keeps meeting the old ones with the
 current policy (the 200 k replay holds 1.25 rounds). The draw is a function of a seed the runner
@@ -35,3 +39,18 @@ def revisit_plan(num_robots: int, fraction: float, earlier: Sequence[str], max_l
     picked = sorted(sorted(range(len(earlier)), key=lambda i: _rank(seed, i))[:k])
     base, extra = divmod(n_revisit, k)
     return [(i, base + (1 if j < extra else 0)) for j, i in enumerate(picked)]
+
+
+
+def retrain_targets(action: str | None, failed_env: str | None, parents: Sequence[str | None]) -> list[int]:
+    """Indices of the earlier training layouts that a round after a ``retrain`` decision revisits.
+
+    ``action``/``failed_env``: the last decision's; ``parents``: the parent validation layout of
+    each earlier training layout of the run, in run order (None for T1 and listed layouts). A
+    retrain means ``failed_env`` passed in an earlier round and has failed again; the layouts made
+    from it (Algorithm 2) are where the network learnt it, so those are the ones to revisit.
+    Any other action, or a failed layout with no children among ``parents``, revisits nothing.
+    """
+    if action != "retrain" or not failed_env:
+        return []
+    return [i for i, parent in enumerate(parents) if parent == failed_env]

@@ -56,10 +56,14 @@ def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int
     obs = world.reset(idx, starts)
     stack = FrameStack(n, obs.shape[1], policy_frames(policy))
     stack.reset(idx, obs)
+    stateful = bool(getattr(policy, "stateful", False))  # remembers each robot (Policy docstring)
+    if stateful:
+        policy.reset(n)
     yield 0, idx, None, None, None
     active, t, limit = idx, 0, world.spec.max_steps
     while active.size:
-        actions = np.asarray(policy.act(stack.get(active)))
+        stacks = stack.get(active)
+        actions = np.asarray(policy.act(stacks, active) if stateful else policy.act(stacks))
         if actions.shape != (active.size,):
             raise ValueError(f"policy {policy.name!r}: act() returned shape {actions.shape} for "
                              f"{active.size} robots; expected ({active.size},) action indices")

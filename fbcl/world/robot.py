@@ -38,6 +38,12 @@ class RobotSpec:
     def n_actions(self) -> int:
         return len(self.action_names)
 
+    @property
+    def turn_direction(self) -> np.ndarray:
+        """(n_actions,) int: +1 turns left (counter-clockwise: right wheel faster), -1 right, 0
+        straight. Read from the wheel speeds, so OR (right wheel only) is a left turn."""
+        return np.sign(np.round(self.wheel_speeds[:, 1] - self.wheel_speeds[:, 0], 12)).astype(np.int64)
+
     def action_index(self, names: Sequence[str], key: str = "actions") -> np.ndarray:
         """Action names to indices, with an error naming the bad entry and the allowed names."""
         out = []

@@ -96,11 +96,11 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
     assert [json.loads(line)["round"] for line in open(local)] == [1, 2, 3]
 
 
-def test_revisit_fraction_trains_a_share_of_the_robots_in_earlier_layouts(tmp_path, monkeypatch):
+def _spy_on_training_worlds(monkeypatch) -> dict[int, list[tuple[str, int]]]:
+    """{round: [(layout, robots) per world]} of every training round, filled as the run goes."""
     from fbcl.trainer import CurriculumTrainer
 
-    monkeypatch.chdir(tmp_path)
-    worlds = {}
+    worlds: dict[int, list[tuple[str, int]]] = {}
     original = CurriculumTrainer._training_world
 
     def spy(self, layout, round_no):
@@ -108,6 +108,12 @@ def test_revisit_fraction_trains_a_share_of_the_robots_in_earlier_layouts(tmp_pa
         worlds[round_no] = [(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])]
         return world, revisited
     monkeypatch.setattr(CurriculumTrainer, "_training_world", spy)
+    return worlds
+
+
+def test_revisit_fraction_trains_a_share_of_the_robots_in_earlier_layouts(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    worlds = _spy_on_training_worlds(monkeypatch)
     result = train(smoke_cfg(tmp_path, "curriculum.revisit_fraction=0.25"))
     assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
     assert worlds[1] == [("T1", 8)]  # nothing earlier in round 1
@@ -144,14 +150,7 @@ def test_retrain_children_fraction_sends_a_share_to_the_failed_layouts_children(
                  "timeout_rate": 0.0, "immobile_rate": 0.0, "wall_s": 0.0}
                 for env, rate in script[self.controller.round].items()]
     monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
-    worlds = {}
-    original = CurriculumTrainer._training_world
-
-    def spy(self, layout, round_no):
-        world, revisited = original(self, layout, round_no)
-        worlds[round_no] = [(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])]
-        return world, revisited
-    monkeypatch.setattr(CurriculumTrainer, "_training_world", spy)
+    worlds = _spy_on_training_worlds(monkeypatch)
     result = train(smoke_cfg(tmp_path, "curriculum.retrain_children_fraction=0.25", "curriculum.max_rounds=6",
                              "validation.envs=[v1,v4,v7]"))
     assert [d["action"] for d in result.decisions] == ["new_env", "new_env", "retrain", "new_env", "retrain",

@@ -240,9 +240,9 @@ class CurriculumTrainer:
         targets = retrain_targets(last.action if last else None, last.failed_env if last else None,
                                   [t.parent for t in earlier])
         fraction = float(cur.retrain_children_fraction)
-        if targets and fraction > 0:
-            plan = revisit_plan(n, fraction, [earlier[i].name for i in targets], int(cur.revisit_layouts),
-                                seed=draw_seed)
+        plan = revisit_plan(n, fraction, [earlier[i].name for i in targets], int(cur.revisit_layouts),
+                            seed=draw_seed) if targets and fraction > 0 else []
+        if plan:
             return [(targets[i], count) for i, count in plan], \
                 f"curriculum.retrain_children_fraction: {last.failed_env} failed again"
         plan = revisit_plan(n, float(cur.revisit_fraction), [t.name for t in earlier], int(cur.revisit_layouts),
@@ -458,7 +458,8 @@ class CurriculumTrainer:
             # round: score that round's network, and the last one beside it (last/...).
             final_path = self.state.dir / "best.pt"
             policy = load_greedy_policy(str(final_path), device=str(self.cfg.device),
-                                        obs_dim=self.agent.obs_dim, n_actions=self.agent.n_actions)
+                                        obs_dim=self.agent.obs_dim, n_actions=self.agent.n_actions,
+                                        turn_direction=self.robot.turn_direction)
             _, last, last_mean = self._final_pass(self.agent.greedy(), "last", last_round)
             self._log_copy(last_path, "model", "last.pt")
         result, final, mean = self._final_pass(policy, "final", last_round)

@@ -192,9 +192,19 @@ def _greedy_weights(client, run_id, path, tmp_path):
 ])
 def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, monkeypatch, final_network,
                                                                     expected_round, extra):
+    from fbcl.evaluation import runner
+
     monkeypatch.chdir(tmp_path)
     _scripted_validation(monkeypatch, [0.25, 0.875, 0.5])
+    margins = []  # of every policy the final passes play (validation is scripted)
+    original_play = runner.play
+
+    def spy(world, starts, policy):
+        margins.append(getattr(getattr(policy, "hysteresis", None), "margin", None))
+        return original_play(world, starts, policy)
+    monkeypatch.setattr(runner, "play", spy)
     result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}", *extra))
+    assert margins and set(margins) == {0.2 if extra else None}
     assert result.rounds == 3 and result.final_round == expected_round
     client = _client(tmp_path)
     run = client.get_run(result.run_id)

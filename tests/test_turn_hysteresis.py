@@ -57,6 +57,11 @@ def test_each_robot_keeps_its_own_history_whatever_the_row_order():
     assert h.choose(_q(tie_tl_best), np.array([2])).tolist() == [TL]  # reset forgets
 
 
+def test_choosing_before_reset_is_a_clear_error():
+    with pytest.raises(RuntimeError, match="reset"):
+        TurnHysteresis(0.2, EPUCK_TURNS).choose(_q([0, 0, 1.0, 0, 0, 0]), np.array([0]))
+
+
 @pytest.mark.parametrize("margin", [-0.1, float("nan"), float("inf")])
 def test_bad_margin_is_refused(margin):
     with pytest.raises(ValueError, match="margin"):

@@ -36,7 +36,8 @@ revisit_layouts: 4         # earlier training layouts per round at most
 # Targeted retrain (not in the paper): in the round after a retrain decision (a V passed before
 # failed again), this fraction of agent.num_robots trains in the layouts made from that V (at most
 # revisit_layouts of them) instead of T_k, and replaces revisit_fraction's draw for that round.
-# A V that made no layout (it passed when first reached) leaves every robot in T_k. 0 = off.
+# A V that made no layout (it passed when first reached) leaves every robot in T_k (or
+# revisit_fraction's draw, when that is set). 0 = off.
 # Measured 0.5 (two 30-minute seeds, session 7): mean 0.932 and 0.880 against the same day's
 # defaults' 0.939 and 0.950; the flicker stayed (docs/results.md).
 retrain_children_fraction: 0.0

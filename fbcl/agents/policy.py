@@ -99,6 +99,9 @@ class TurnHysteresis:
     def choose(self, q: np.ndarray, robots: np.ndarray) -> np.ndarray:
         """(n,) actions for the (n, n_actions) Q values of ``robots``; remembers them."""
         best = q.argmax(axis=1)
+        if len(robots) and int(np.max(robots)) >= len(self.previous):
+            raise RuntimeError(f"TurnHysteresis: robot {int(np.max(robots))} but reset() was for "
+                               f"{len(self.previous)} robots; call reset(num_robots) before the episodes")
         prev = self.previous[robots]
         started = prev >= 0
         prev_safe = np.where(started, prev, 0)

@@ -66,7 +66,8 @@ class CurriculumConfig:
     # failed again), this fraction of agent.num_robots trains in the layouts made from V_i instead
     # of the current one, split over at most ``revisit_layouts`` of them; it replaces
     # revisit_fraction's random draw for that round. No such layout (V_i passed when first
-    # reached) = every robot in the current layout. 0 = off. In [0, 1).
+    # reached) = every robot in the current layout (or revisit_fraction's draw, when set). 0 = off.
+    # In [0, 1).
     retrain_children_fraction: float = 0.0
 
 

@@ -239,9 +239,8 @@ class CurriculumTrainer:
         last = self.controller.last_decision
         targets = retrain_targets(last.action if last else None, last.failed_env if last else None,
                                   [t.parent for t in earlier])
-        fraction = float(cur.retrain_children_fraction)
-        plan = revisit_plan(n, fraction, [earlier[i].name for i in targets], int(cur.revisit_layouts),
-                            seed=draw_seed) if targets and fraction > 0 else []
+        plan = revisit_plan(n, float(cur.retrain_children_fraction), [earlier[i].name for i in targets],
+                            int(cur.revisit_layouts), seed=draw_seed)  # [] when off or nothing to target
         if plan:
             return [(targets[i], count) for i, count in plan], \
                 f"curriculum.retrain_children_fraction: {last.failed_env} failed again"

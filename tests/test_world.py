@@ -154,6 +154,26 @@ def test_sensors_see_walls(world_factory):
     assert world.sensors[0, 7] == pytest.approx(expected, abs=1e-6)
 
 
+@pytest.mark.parametrize("num_robots", [2048, 2049, 4100])
+def test_big_batches_read_what_one_robot_reads(world_factory, world_spec, num_robots):
+    """2048 robots cast exactly 16,384 rays, which pybullet answers with an empty list; more are
+    split over calls. Every robot must read what it reads alone."""
+    obstacle = {"type": "rectangle", "x": 1.0, "y": 1.0, "width": 0.4, "height": 0.1, "yaw": 0.0}
+    rng = np.random.default_rng(0)
+    # Below the shelf (its lower face at y = 0.95), 1 cm from it, facing anywhere.
+    poses = np.column_stack([rng.uniform(0.85, 1.15, num_robots), np.full(num_robots, 0.95 - R_ROBOT - 0.01),
+                             rng.uniform(-math.pi, math.pi, num_robots)])
+    spec = dataclasses.replace(world_spec, sync_robot_bodies=False)
+    big = world_factory(obstacle, num_robots=num_robots, spec=spec)
+    big.reset(poses=poses)
+    alone = world_factory(obstacle, num_robots=1, spec=spec)
+    picks = [0, 1, num_robots // 2, num_robots - 2, num_robots - 1]
+    for i in picks:
+        alone.reset(poses=poses[i:i + 1])
+        np.testing.assert_allclose(big.sensors[i], alone.sensors[0], atol=1e-9)
+    assert (big.sensors < 0.0399).any(), "the poses must see the shelf, or the comparison is empty"
+
+
 def test_rays_ignore_own_body_and_other_robots(world_factory, world_spec):
     world = world_factory(num_robots=3, spec=dataclasses.replace(world_spec, sync_robot_bodies=True))
     # Robot 1 sits 1 cm in front of robot 0's ps0/ps7 sensors, robot 2 right behind robot 0.

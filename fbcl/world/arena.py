@@ -26,7 +26,10 @@ from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
 
 OBSTACLE_GROUP = 0b01  # walls and obstacles: what the IR rays can hit
 ROBOT_GROUP = 0b10  # robot bodies: excluded from the rays' mask, colliding with nothing
-_MAX_RAYS_PER_CALL = 16384  # pybullet's rayTestBatch limit; larger batches are split
+# pybullet 3.2.x refuses more than 16384 rays per rayTestBatch call and, at exactly 16384, returns
+# an empty list without an error; larger batches are split below that, and every call's answer is
+# checked for one hit per ray.
+_MAX_RAYS_PER_CALL = 16383
 # Contact is clearance <= this: exact geometry up to floating-point rounding of the pose (1 nm),
 # far inside the 0.1 mm the collision test promises.
 CONTACT_TOLERANCE = 1e-9  # m
@@ -221,8 +224,11 @@ class World:
                                          ends[lo:lo + _MAX_RAYS_PER_CALL],
                                          collisionFilterMask=OBSTACLE_GROUP, numThreads=1,
                                          physicsClientId=self.client)
+            expected = min(_MAX_RAYS_PER_CALL, starts.shape[0] - lo)
+            if len(hits) != expected:
+                raise RuntimeError(f"pybullet.rayTestBatch answered {len(hits)} of {expected} rays")
             # A ray that hits nothing reports fraction 1.0, i.e. the full range.
-            fractions[lo:lo + len(hits)] = [hit[2] for hit in hits]
+            fractions[lo:lo + expected] = [hit[2] for hit in hits]
         readings = fractions.reshape(len(idx), self.robot.n_sensors) * reach
         if self.spec.sensor_noise_std > 0:
             readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape),

@@ -148,3 +148,60 @@ def test_figures_are_written(base_cfg, tmp_path):
     assert sorted(p.name for p in written) == ["failure_BLOCK.png", "failure_T1.png", "trajectories.png"]
     for path in written:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("point, kind, nearest", [
+    ((1.30, 1.30), "rectangle_corner", (1.40, 1.40)),   # beyond both half sizes: the corner
+    ((1.50, 1.30), "rectangle_edge", (1.50, 1.40)),     # below the bottom edge
+    ((0.40, 1.50), "circle", (0.45, 1.50)),
+    ((1.98, 0.30), "wall", (2.00, 0.30)),
+])
+def test_nearest_contact_names_the_feature(point, kind, nearest):
+    from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+
+    obstacles = ObstacleArrays.from_layout(make_layout(*SHELF_AND_POST))
+    kinds, xy = nearest_contact(np.array([point]), obstacles, (2.0, 2.0))
+    assert CONTACT_KINDS[kinds[0]] == kind
+    assert xy[0] == pytest.approx(nearest, abs=1e-12)
+
+
+def test_nearest_contact_finds_a_rotated_corner():
+    from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+
+    square = {"type": "rectangle", "x": 1.0, "y": 1.0, "width": 0.2, "height": 0.2, "yaw": math.pi / 4}
+    obstacles = ObstacleArrays.from_layout(make_layout(square))
+    tip = 1.0 + 0.1 * math.sqrt(2)  # the corner on the +x axis after the 45° turn
+    kinds, xy = nearest_contact(np.array([[tip + 0.01, 1.0], [1.0 + 0.1 * math.sqrt(2) / 2 + 0.01, 1.06]]),
+                                obstacles, (2.0, 2.0))
+    assert [CONTACT_KINDS[k] for k in kinds] == ["rectangle_corner", "rectangle_edge"]
+    assert xy[0] == pytest.approx((tip, 1.0), abs=1e-12)
+
+
+# A 20 cm box (corners at 1.4 and 1.6) and a 5 cm post; the goal at (1, 1) stays clear of both.
+SHELF_AND_POST = ({"type": "rectangle", "x": 1.5, "y": 1.5, "width": 0.2, "height": 0.2, "yaw": 0.0},
+                  {"type": "circle", "x": 0.5, "y": 1.5, "radius": 0.05})
+
+
+def test_collisions_say_what_was_hit_where_and_after_which_action(base_cfg):
+    layout = make_layout(*SHELF_AND_POST)
+    starts = [
+        [1.20, 1.37, 0.0],          # 3 cm below the box's lower-left corner: its side clips the corner
+        [1.50, 1.10, math.pi / 2],  # straight up into the box's bottom edge
+        [0.30, 1.50, 0.0],          # straight at the post
+        [1.80, 0.30, 0.0],          # straight at the right wall
+    ]
+    result = evaluate_layout(base_cfg, layout, starts, ConstantPolicy(FF))
+    assert result.counts()["collision"] == 4
+    detail = result.collisions()
+    assert detail == {"hit": {"circle": 1, "rectangle_edge": 1, "rectangle_corner": 1, "wall": 1},
+                      "body": {"front": 3, "side": 1, "rear": 0}, "last_action": {"FF": 4}}
+    assert result.to_dict()["collisions"] == detail
+
+    from fbcl.commands.validate import collision_table
+
+    suite = SuiteResult(policy="constant", layouts=[result], wall_s=result.wall_s)
+    text = collision_table(suite)
+    assert "rectangle_corner" in text and "FF 4" in text
+    no_collision = evaluate_layout(base_cfg, T1, [[1.12, 1.0, math.pi]], ConstantPolicy(FF))
+    assert no_collision.collisions()["hit"] == {"circle": 0, "rectangle_edge": 0, "rectangle_corner": 0, "wall": 0}
+    assert collision_table(SuiteResult(policy="constant", layouts=[no_collision], wall_s=0.0)) is None

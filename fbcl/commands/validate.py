@@ -87,6 +87,24 @@ def table(result: SuiteResult) -> str:
                                "success_rate", "wall_s"])
 
 
+def collision_table(result: SuiteResult) -> str | None:
+    """Per layout with collisions: what was hit, where on the body, the last action; None if none."""
+    from fbcl.world.geometry import CONTACT_KINDS
+
+    rows = []
+    for r in result.layouts:
+        detail = r.collisions()
+        if detail is None or not r.counts()["collision"]:
+            continue
+        actions = ", ".join(f"{name} {count}" for name, count in
+                            sorted(detail["last_action"].items(), key=lambda item: -item[1]))
+        rows.append((r.name, r.counts()["collision"], *(detail["hit"][k] for k in CONTACT_KINDS),
+                     detail["body"]["front"], detail["body"]["side"], detail["body"]["rear"], actions))
+    if not rows:
+        return None
+    return format_table(rows, ["env", "collision", *CONTACT_KINDS, "front", "side", "rear", "last action"])
+
+
 def track(cfg: DictConfig, result: SuiteResult, payload: dict[str, Any]) -> str | None:
     """One MLflow run for this job: val/<ENV>/... metrics (step 0), the JSON and the figures."""
     import tempfile
@@ -117,6 +135,11 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     show(f"policy {result.policy} on {result.suite or 'suite'}: {len(result.layouts)} layouts, "
          f"{result.episodes} episodes, {result.robot_steps} robot-steps in {result.wall_s:.1f} s")
     show(table(result))
+    collisions = collision_table(result)
+    if collisions is not None:
+        show("collisions: the nearest solid feature at the end pose, its bearing on the body (front "
+             "±45°, rear beyond ±135°), the action of the colliding step")
+        show(collisions)
     if json_path is not None:
         write_json(json_path, payload)
         show(f"wrote {json_path}")

@@ -4,7 +4,11 @@ The JSON contract (``fbcl validate out=FILE.json``, MLflow artifacts, the curric
 
     {"policy": "apf", "wall_s": 21.3,
      "envs": [{"name": "V1", "episodes": 400, "success": 394, "collision": 0, "timeout": 1,
-               "immobile": 5, "success_rate": 0.985, ...}, ...], ...}
+               "immobile": 5, "success_rate": 0.985, ...,
+               "collisions": {"hit": {"circle": 0, "rectangle_edge": 0, "rectangle_corner": 0,
+                                      "wall": 0},
+                              "body": {"front": 0, "side": 0, "rear": 0},
+                              "last_action": {"FF": 0, ...}}}, ...], ...}
 
 Extra keys may be added; these never change meaning.
 """
@@ -41,6 +45,9 @@ class LayoutResult:
     size: tuple[float, float]  # m, arena
     max_steps: int  # step limit the episodes ran under
     trajectories: list[np.ndarray] | None = None  # per start (steps+1, 2) float32 x, y; step 0 = start
+    end_poses: np.ndarray | None = None  # (n, 3) [x m, y m, heading rad] where each episode ended
+    last_actions: np.ndarray | None = None  # (n,) action index of each episode's last step
+    action_names: tuple[str, ...] = ()  # names of the action indices
 
     @property
     def episodes(self) -> int:
@@ -64,6 +71,38 @@ class LayoutResult:
     def robot_steps(self) -> int:
         return int(self.steps.sum())
 
+    def collisions(self) -> dict[str, dict[str, int]] | None:
+        """What the collisions hit, where on the body, and after which action (counts).
+
+        ``hit``: the nearest solid feature at the end pose (fbcl.world.geometry.CONTACT_KINDS);
+        ``body``: the contact's bearing from the heading, ``front`` within ±45°, ``rear`` beyond
+        ±135°, else ``side``; ``last_action``: the action of the colliding step. None without end
+        poses (results built by hand).
+        """
+        if self.end_poses is None:
+            return None
+        from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+
+        hit = self.mask("collision")
+        out: dict[str, dict[str, int]] = {"hit": {k: 0 for k in CONTACT_KINDS},
+                                          "body": {"front": 0, "side": 0, "rear": 0}, "last_action": {}}
+        if not hit.any():
+            return out
+        poses = self.end_poses[hit]
+        kind, xy = nearest_contact(poses[:, :2], ObstacleArrays.from_layout(self.layout), self.size)
+        for k in kind:
+            out["hit"][CONTACT_KINDS[k]] += 1
+        bearing = np.arctan2(xy[:, 1] - poses[:, 1], xy[:, 0] - poses[:, 0]) - poses[:, 2]
+        bearing = np.abs((bearing + np.pi) % (2 * np.pi) - np.pi)
+        sectors = np.where(bearing <= np.pi / 4, "front", np.where(bearing > 3 * np.pi / 4, "rear", "side"))
+        for sector in sectors:
+            out["body"][str(sector)] += 1
+        if self.last_actions is not None:
+            for a in self.last_actions[hit]:
+                name = self.action_names[a] if a < len(self.action_names) else str(int(a))
+                out["last_action"][name] = out["last_action"].get(name, 0) + 1
+        return out
+
     def to_dict(self) -> dict[str, Any]:
         counts = self.counts()
         out: dict[str, Any] = {"name": self.name, "episodes": self.episodes, **counts,
@@ -74,6 +113,9 @@ class LayoutResult:
         out["mean_steps_success"] = float(self.steps[success].mean()) if success.any() else None
         out["robot_steps"] = self.robot_steps
         out["wall_s"] = round(self.wall_s, 4)
+        collisions = self.collisions()
+        if collisions is not None:
+            out["collisions"] = collisions
         return out
 
 

@@ -117,10 +117,12 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
         world.check_poses(starts, key=f"{layout.name} starts")
         outcome = np.zeros(n, dtype=np.int64)
         steps = np.zeros(n, dtype=np.int64)
+        end_poses = np.zeros((n, 3))
+        last_actions = np.zeros(n, dtype=np.int64)
         if keep_trajectories:
             # Preallocated (step, robot) positions; each robot's rows run to its last step.
             path = np.full((limit + 1, n, 2), np.nan, dtype=np.float32)
-        for t, active, _, result, done in play(world, starts, policy):
+        for t, active, actions, result, done in play(world, starts, policy):
             if keep_trajectories:
                 path[t, active, 0] = world.x[active]
                 path[t, active, 1] = world.y[active]
@@ -128,6 +130,9 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
                 finished = active[done]
                 outcome[finished] = result.outcome[done]
                 steps[finished] = t
+                end_poses[finished] = np.column_stack([world.x[finished], world.y[finished],
+                                                       world.heading[finished]])
+                last_actions[finished] = actions[done]
         trajectories = None
         if keep_trajectories:
             trajectories = [np.ascontiguousarray(path[: steps[i] + 1, i]) for i in range(n)]
@@ -135,7 +140,8 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
         result_out = LayoutResult(name=layout.name, layout=layout, starts=starts, outcome=outcome,
                                   steps=steps, wall_s=time.perf_counter() - t0, goal=goal,
                                   goal_radius=world.spec.goal_radius, size=tuple(world.spec.size),
-                                  max_steps=limit, trajectories=trajectories)
+                                  max_steps=limit, trajectories=trajectories, end_poses=end_poses,
+                                  last_actions=last_actions, action_names=tuple(world.robot.action_names))
     finally:
         if own_world:
             world.close()

@@ -72,3 +72,69 @@ def clearance(points: np.ndarray, radius: float, obstacles: ObstacleArrays,
               size: tuple[float, float]) -> np.ndarray:
     """Free space (m) between a disc of ``radius`` at each point and anything solid; ≤ 0 is contact."""
     return np.minimum(obstacle_distance(points, obstacles), wall_distance(points, size)) - radius
+
+
+# What a robot touched, for diagnosing collisions (fbcl.evaluation.results.LayoutResult.collisions).
+CONTACT_KINDS = ("circle", "rectangle_edge", "rectangle_corner", "wall")
+
+
+def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[float, float]
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The nearest solid point to each point (P, 2), and what it belongs to.
+
+    Returns ``(kind, xy)``: ``kind`` (P,) indexes CONTACT_KINDS, ``xy`` (P, 2) is the nearest point
+    (m). A rectangle's nearest point is a corner when the point lies beyond both of its half sizes
+    (the corner's own region), else on an edge. Walls are the arena's four edges.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = points.shape[0]
+    best = np.full(n, np.inf)
+    kind = np.full(n, CONTACT_KINDS.index("wall"), dtype=np.int64)
+    xy = np.zeros((n, 2))
+    rows = np.arange(n)
+    if obstacles.circle_r.size:
+        delta = points[:, None, :] - obstacles.circle_xy[None, :, :]
+        norm = np.sqrt(np.einsum("pck,pck->pc", delta, delta))
+        dist = norm - obstacles.circle_r[None, :]
+        j = dist.argmin(axis=1)
+        d = dist[rows, j]
+        unit = delta[rows, j] / np.maximum(norm[rows, j], 1e-12)[:, None]
+        better = d < best
+        best = np.where(better, d, best)
+        kind[better] = CONTACT_KINDS.index("circle")
+        xy[better] = (obstacles.circle_xy[j] + unit * obstacles.circle_r[j][:, None])[better]
+    if obstacles.rect_half.size:
+        delta = points[:, None, :] - obstacles.rect_xy[None, :, :]
+        c, s = obstacles.rect_cos[None, :], obstacles.rect_sin[None, :]
+        local_x = c * delta[..., 0] + s * delta[..., 1]
+        local_y = -s * delta[..., 0] + c * delta[..., 1]
+        hx, hy = obstacles.rect_half[None, :, 0], obstacles.rect_half[None, :, 1]
+        qx, qy = np.abs(local_x) - hx, np.abs(local_y) - hy
+        dist = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
+        j = dist.argmin(axis=1)
+        d = dist[rows, j]
+        corner = (qx[rows, j] > 0) & (qy[rows, j] > 0)
+        near_x = np.clip(local_x[rows, j], -hx[0, j], hx[0, j])
+        near_y = np.clip(local_y[rows, j], -hy[0, j], hy[0, j])
+        cj, sj = obstacles.rect_cos[j], obstacles.rect_sin[j]
+        near = obstacles.rect_xy[j] + np.column_stack([cj * near_x - sj * near_y, sj * near_x + cj * near_y])
+        better = d < best
+        best = np.where(better, d, best)
+        kind[better] = np.where(corner, CONTACT_KINDS.index("rectangle_corner"),
+                                CONTACT_KINDS.index("rectangle_edge"))[better]
+        xy[better] = near[better]
+    wall = wall_distance(points, size)
+    closer = wall < best
+    if closer.any():
+        w, h = size
+        p = points[closer]
+        gaps = np.column_stack([p[:, 0], p[:, 1], w - p[:, 0], h - p[:, 1]])
+        side = gaps.argmin(axis=1)
+        on_wall = p.copy()
+        on_wall[side == 0, 0] = 0.0
+        on_wall[side == 1, 1] = 0.0
+        on_wall[side == 2, 0] = w
+        on_wall[side == 3, 1] = h
+        kind[closer] = CONTACT_KINDS.index("wall")
+        xy[closer] = on_wall
+    return kind, xy

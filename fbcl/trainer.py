@@ -84,6 +84,27 @@ class TrainResult:
 
 
 # ---------------------------------------------------------------------- checks before any work
+def extra_training_layouts(cfg: DictConfig) -> list[Layout]:
+    """curriculum.extra_layouts loaded and checked ([] when extra_fraction is 0): none may share a
+    name with a validation layout, and each must get at least one robot."""
+    from fbcl.curriculum.revisit import extra_robots
+    from fbcl.layouts.suite import resolve_layout_ref
+
+    cur = cfg.curriculum
+    fraction = float(cur.get("extra_fraction", 0.0) or 0.0)
+    refs = list(cur.get("extra_layouts") or [])
+    if fraction <= 0 or not refs:
+        return []
+    layouts = [resolve_layout_ref(str(ref), **arena_params(cfg)) for ref in refs]
+    suite = {str(name).upper() for name in cfg.validation.envs}
+    for i, layout in enumerate(layouts):
+        if layout.name.upper() in suite:
+            raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds layout {layout.name}, a "
+                              f"validation layout; training in it would score the policy on layouts it trained in")
+    extra_robots(int(cfg.agent.num_robots), fraction, len(layouts))  # raises if a share is empty
+    return layouts
+
+
 def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
     """Every error a run could hit from its config, raised before any simulation or run starts."""
     from fbcl.layouts.suite import available_layouts, load_suite
@@ -99,6 +120,7 @@ def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
     validate_curriculum_config(cfg.curriculum, envs, known_layouts=known)
     if cfg.curriculum.kind == "single" and not cfg.curriculum.layouts:
         layout_from_config(cfg.obstacles, **arena_params(cfg))  # it must load and pass its checks
+    extra_training_layouts(cfg)
     if int(cfg.torch_threads) < 0:
         raise ConfigError(f"torch_threads: {cfg.torch_threads} must be >= 0 (0 = torch's default)")
     every = _train_metrics_every(cfg)
@@ -195,6 +217,7 @@ class CurriculumTrainer:
         self.agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions,
                               scale=scale, device=str(cfg.device), turn_direction=robot.turn_direction)
         self.state = RunState(STATE_ROOT / tracker.config_hash)
+        self.extra_layouts = extra_training_layouts(cfg)
         self.history: list[RoundRecord] = []
         self.wall_before = 0.0  # seconds spent in earlier launches of a resumed run
         self._skip_train_steps_upto = -1
@@ -230,10 +253,18 @@ class CurriculumTrainer:
         self.controller.attach_layout(str(final_path), parent=parent.name, seed=int(seed))
         return {"name": layout.name, "path": path, "png": path.with_suffix(".png")}
 
-    def _revisit_plan(self, round_no: int) -> tuple[list[tuple[int, int]], str]:
-        """[(index into the earlier training layouts, robots)] for this round, and the option behind it."""
+    def _extra_shares(self) -> list[tuple[Layout, int]]:
+        """[(extra layout, robots)] of curriculum.extra_layouts / extra_fraction; [] when off."""
+        from fbcl.curriculum.revisit import extra_robots
+
+        counts = extra_robots(int(self.cfg.agent.num_robots), float(self.cfg.curriculum.extra_fraction),
+                              len(self.extra_layouts))
+        return [(layout, count) for layout, count in zip(self.extra_layouts, counts)]
+
+    def _revisit_plan(self, round_no: int, n: int) -> tuple[list[tuple[int, int]], str]:
+        """[(index into the earlier training layouts, robots)] of ``n`` robots for this round, and
+        the option behind it."""
         cur = self.cfg.curriculum
-        n = int(self.cfg.agent.num_robots)
         earlier = self.controller.training_layouts[:-1]
         draw_seed = derive_layout_seed(self.seed, 30_000 + round_no)
         last = self.controller.last_decision
@@ -251,12 +282,13 @@ class CurriculumTrainer:
     def _training_world(self, layout: Layout, round_no: int) -> tuple[World | WorldGroup, dict[str, int]]:
         """The round's training world: every robot in ``layout``, or with curriculum.revisit_fraction
         or retrain_children_fraction a share of them in earlier training layouts (returned as
-        {name: robots})."""
-        n = int(self.cfg.agent.num_robots)
+        {name: robots}), and with curriculum.extra_fraction a share in the extra layouts."""
+        extra = self._extra_shares()
+        n = int(self.cfg.agent.num_robots) - sum(count for _, count in extra)
         seed = derive_layout_seed(self.seed, 10_000 + round_no)
         earlier = self.controller.training_layouts[:-1]
-        plan, why = self._revisit_plan(round_no)
-        if not plan:
+        plan, why = self._revisit_plan(round_no, n)
+        if not plan and not extra:
             return World(self.robot, WorldSpec.from_config(self.cfg.world, goal=layout.goal), layout, n,
                          seed=seed), {}
         shares = [(layout, n - sum(count for _, count in plan))]
@@ -264,6 +296,7 @@ class CurriculumTrainer:
         revisited: dict[str, int] = {}
         for share_layout, count in shares[1:]:
             revisited[share_layout.name] = revisited.get(share_layout.name, 0) + count
+        shares += extra
         worlds: list[World] = []
         try:
             for share_layout, count in shares:
@@ -274,8 +307,9 @@ class CurriculumTrainer:
             for w in worlds:
                 w.close()
             raise
-        log.info("round %d: %d robots in %s, %s (%s)", round_no, shares[0][1], layout.name,
-                 ", ".join(f"{count} in {name}" for name, count in revisited.items()), why)
+        parts = [f"{count} in {name} ({why})" for name, count in revisited.items()]
+        parts += [f"{count} in {share.name} (curriculum.extra_layouts)" for share, count in extra]
+        log.info("round %d: %d robots in %s, %s", round_no, shares[0][1], layout.name, ", ".join(parts))
         return group, revisited
 
     # -------------------------------------------------------------- budgets
@@ -356,6 +390,9 @@ class CurriculumTrainer:
 
     def run(self) -> TrainResult:
         self._resume()
+        if not self.tracker.resumed:
+            for layout in self.extra_layouts:  # their obstacle lists, as the tracking contract keeps layouts
+                self.tracker.log_text(layout.to_yaml(), f"layouts/extra/{layout.name}.yaml")
         start = time.perf_counter()
         rounds_this_launch = 0
         while not self.controller.is_finished:

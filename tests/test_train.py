@@ -242,12 +242,48 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
     ("curriculum.retrain_children_fraction=1.0", "curriculum.retrain_children_fraction"),
     ("curriculum.retrain_children_fraction=-0.5", "curriculum.retrain_children_fraction"),
     ("agent.turn_hysteresis=-0.2", "agent.turn_hysteresis"),
+    ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
+    ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
+    ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts is empty"),
+    (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,nosuchlayout]"), "nosuchlayout"),
+    (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[V4]"), "is a validation layout"),
+    # 0.05 of 8 robots is 0 robots for two layouts
+    (("curriculum.extra_fraction=0.05", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
+     "each needs at least one"),
 ])
 def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
     monkeypatch.chdir(tmp_path)
+    overrides = override if isinstance(override, tuple) else (override,)
     with pytest.raises(ConfigError, match=message):
-        train(smoke_cfg(tmp_path, override))
+        train(smoke_cfg(tmp_path, *overrides))
     assert not (tmp_path / "mlflow.db").exists()  # no run was started
+
+
+def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, monkeypatch):
+    from fbcl.layouts.suite import resolve_layout_ref
+
+    monkeypatch.chdir(tmp_path)
+    copy = resolve_layout_ref("v1").save(tmp_path / "my_layout.yaml")  # the file's stem hides its name, V1
+    with pytest.raises(ConfigError, match="holds layout V1, a validation layout"):
+        train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25", f"curriculum.extra_layouts=[{copy}]"))
+    assert not (tmp_path / "mlflow.db").exists()
+
+
+def test_extra_layouts_train_a_share_of_the_robots_every_round(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    worlds = _spy_on_training_worlds(monkeypatch)
+    result = train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25", "curriculum.revisit_fraction=0.25",
+                             "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"))
+    assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
+    extra = [("MIXED_EXAMPLE", 1), ("WAREHOUSE_VERTICAL", 1)]  # 0.25 of 8 robots, split evenly
+    assert worlds[1] == [("T1", 6), *extra]  # nothing earlier to revisit in round 1
+    assert worlds[2] == [("T2", 4), ("T1", 2), *extra]  # revisit_fraction takes 0.25 of the other 6
+    assert worlds[3][0] == ("T3", 4) and worlds[3][-2:] == extra
+    client = _client(tmp_path)
+    history = client.get_metric_history(result.run_id, "curriculum/revisit_robots")
+    assert [(m.step, m.value) for m in history] == [(2, 2.0), (3, 2.0)]  # the extra robots are not revisits
+    stored = [a.path for a in client.list_artifacts(result.run_id, "layouts/extra")]
+    assert stored == ["layouts/extra/MIXED_EXAMPLE.yaml", "layouts/extra/WAREHOUSE_VERTICAL.yaml"]
 
 
 def test_fixed_curriculum_naming_a_missing_layout_is_refused(tmp_path, monkeypatch):

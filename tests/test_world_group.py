@@ -183,3 +183,25 @@ PARENTS = [None, "V1", "V1", "V2", "V6", "V1"]  # T1 (no parent), T2, T3 from V1
 ])
 def test_retrain_targets(action, failed, expected):
     assert retrain_targets(action, failed, PARENTS) == expected
+
+
+@pytest.mark.parametrize("robots, fraction, layouts, expected", [
+    (128, 0.25, 2, [16, 16]),
+    (128, 0.25, 3, [11, 11, 10]),   # 32 robots, the first layouts get the remainder
+    (8, 0.25, 2, [1, 1]),
+    (128, 0.0, 2, []),              # off
+    (128, 0.25, 0, []),             # nothing listed
+])
+def test_extra_robots_split_the_share_evenly(robots, fraction, layouts, expected):
+    from fbcl.curriculum.revisit import extra_robots
+
+    assert extra_robots(robots, fraction, layouts) == expected
+
+
+@pytest.mark.parametrize("robots, fraction, layouts", [(8, 0.05, 2), (4, 0.9, 1), (2, 0.75, 1)])
+def test_extra_robots_refuse_an_empty_share(robots, fraction, layouts):
+    from fbcl.curriculum.revisit import extra_robots
+    from fbcl.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="curriculum.extra_fraction"):
+        extra_robots(robots, fraction, layouts)

@@ -41,3 +41,12 @@ revisit_layouts: 4         # earlier training layouts per round at most
 # Measured 0.5 (two 30-minute seeds, session 7): mean 0.932 and 0.880 against the same day's
 # defaults' 0.939 and 0.950; the flicker stayed (docs/results.md).
 retrain_children_fraction: 0.0
+# Extra training layouts (not in the paper): every round this fraction of agent.num_robots trains
+# in extra_layouts (split evenly, in order) beside T_k, whatever the curriculum decides; never a
+# validation layout. Rectangles otherwise reach training only through a V8 failure after V1-V7
+# pass, and every V8/V9 collision of the furthest networks is a rectangle corner (docs/results.md).
+# 0 = off.
+# Measured 0.25 over [mixed_example, <a vertical warehouse file>] (three 30-minute seeds, session 8):
+# MEASURED_PLACEHOLDER
+extra_layouts: []          # conf/obstacles/ names or layout files, e.g. [mixed_example, warehouse_vertical]
+extra_fraction: 0.0        # that share of agent.num_robots, in [0, 1); 0 = off

@@ -17,3 +17,5 @@ final_network: best         # best (the furthest-validated round's network) | la
 revisit_fraction: 0.0      # share of the robots in earlier listed layouts already trained in; see feedback.yaml
 revisit_layouts: 4         # earlier layouts per round at most
 retrain_children_fraction: 0.0  # unused by fixed (its listed layouts have no parent V); must be in [0, 1)
+extra_layouts: []          # layouts a share of the robots trains in every round; see feedback.yaml
+extra_fraction: 0.0        # that share of agent.num_robots, in [0, 1); 0 = off

@@ -15,3 +15,5 @@ final_network: best         # best (the furthest-validated round's network) | la
 revisit_fraction: 0.0      # unused by single (there is no earlier layout); see feedback.yaml
 revisit_layouts: 4         # unused by single
 retrain_children_fraction: 0.0  # unused by single
+extra_layouts: []          # layouts a share of the robots trains in every round; see feedback.yaml
+extra_fraction: 0.0        # that share of agent.num_robots, in [0, 1); 0 = off

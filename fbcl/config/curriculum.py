@@ -69,6 +69,13 @@ class CurriculumConfig:
     # reached) = every robot in the current layout (or revisit_fraction's draw, when set). 0 = off.
     # In [0, 1).
     retrain_children_fraction: float = 0.0
+    # Extra training layouts (not in the paper; off by default): every round, this fraction of
+    # agent.num_robots trains in ``extra_layouts`` (split evenly, in order) beside the curriculum's
+    # layout, whatever the curriculum decides. They are conf/obstacles/ names or layout files and
+    # may not be validation layouts. The curriculum's own layout keeps the rest of the robots, of
+    # which revisit_fraction / retrain_children_fraction take their shares. 0 = off. In [0, 1).
+    extra_layouts: list[str] = field(default_factory=list)
+    extra_fraction: float = 0.0
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))
@@ -126,7 +133,8 @@ def _str_list(value: Any, key: str) -> list[str]:
 def to_curriculum_config(cfg: Any) -> CurriculumConfig:
     """A plain CurriculumConfig from a DictConfig, mapping or dataclass (no value checks here)."""
     if isinstance(cfg, CurriculumConfig):
-        return dataclasses.replace(cfg, layouts=_str_list(cfg.layouts, "curriculum.layouts"))
+        return dataclasses.replace(cfg, layouts=_str_list(cfg.layouts, "curriculum.layouts"),
+                                   extra_layouts=_str_list(cfg.extra_layouts, "curriculum.extra_layouts"))
     if cfg is None:
         raise ConfigError("curriculum: no curriculum config; pick one with curriculum=feedback|fixed|single")
     if isinstance(cfg, Mapping):
@@ -135,6 +143,7 @@ def to_curriculum_config(cfg: Any) -> CurriculumConfig:
             raise ConfigError(f"curriculum: unknown key(s) {unknown}; allowed: {list(_FIELDS)}")
     values = {name: _get(cfg, name) for name in _FIELDS}
     values["layouts"] = _str_list(values["layouts"], "curriculum.layouts")
+    values["extra_layouts"] = _str_list(values["extra_layouts"], "curriculum.extra_layouts")
     return CurriculumConfig(**values)
 
 
@@ -184,6 +193,13 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     if not _is_int(cfg.revisit_layouts) or cfg.revisit_layouts < 1:
         raise ConfigError(f"curriculum.revisit_layouts: {cfg.revisit_layouts!r} must be an integer >= 1 "
                           f"(earlier training layouts revisited per round at most)")
+    if not _is_number(cfg.extra_fraction) or not 0.0 <= float(cfg.extra_fraction) < 1.0:
+        raise ConfigError(f"curriculum.extra_fraction: {cfg.extra_fraction!r} must be in [0, 1) "
+                          f"(the fraction of training robots in curriculum.extra_layouts; 0 = off)")
+    extra = _str_list(cfg.extra_layouts, "curriculum.extra_layouts")
+    if float(cfg.extra_fraction) > 0 and not extra:
+        raise ConfigError(f"curriculum.extra_fraction: {cfg.extra_fraction} needs layouts to train in: "
+                          f"curriculum.extra_layouts is empty (e.g. curriculum.extra_layouts=[mixed_example])")
     if not isinstance(cfg.initial, str) or not cfg.initial.strip():
         raise ConfigError(f"curriculum.initial: {cfg.initial!r} must name the first training layout, e.g. t1")
 
@@ -209,6 +225,12 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
         raise ConfigError(f"validation.envs: {names} names {dupes} more than once; each validation "
                           f"layout must appear once (the curriculum tracks passes by name)")
 
+    for i, ref in enumerate(extra):
+        if canonical_layout_name(ref) in canon:
+            raise ConfigError(f"curriculum.extra_layouts[{i}]: {ref!r} is a validation layout "
+                              f"(validation.envs: {names}); training in it would score the policy on "
+                              f"layouts it trained in")
+
     if known_layouts is not None:
         known = {str(k) for k in known_layouts}
         known_lower = {k.lower() for k in known}
@@ -216,6 +238,7 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
             refs = [("curriculum.initial", cfg.initial)]
         else:
             refs = [(f"curriculum.layouts[{i}]", ref) for i, ref in enumerate(cfg.layouts)]
+        refs += [(f"curriculum.extra_layouts[{i}]", ref) for i, ref in enumerate(extra)]
         for key, ref in refs:
             on_disk = is_layout_path(ref) and Path(ref).is_file()
             if ref not in known and ref.lower() not in known_lower and not on_disk:

@@ -2,7 +2,8 @@
 
 Two options share this: ``curriculum.revisit_fraction`` (earlier layouts drawn at random every
 round) and ``curriculum.retrain_children_fraction`` (after a retrain decision, the layouts made
-from the validation layout that failed; ``retrain_targets`` names them).
+from the validation layout that failed; ``retrain_targets`` names them). ``extra_robots`` splits
+``curriculum.extra_fraction``'s share over fixed extra layouts, every round.
 
 ``curriculum.revisit_fraction`` puts a share of the training robots in earlier training layouts
 of the run, so that a long retrain in the newest layout keeps meeting the old ones with the
@@ -54,3 +55,23 @@ def retrain_targets(action: str | None, failed_env: str | None, parents: Sequenc
     if action != "retrain" or not failed_env:
         return []
     return [i for i, parent in enumerate(parents) if parent == failed_env]
+
+
+def extra_robots(num_robots: int, fraction: float, n_layouts: int) -> list[int]:
+    """Robots per extra layout (``curriculum.extra_fraction``), in order; [] when off.
+
+    ``round(fraction * num_robots)`` robots split as evenly as possible (the first layouts get the
+    remainder). Raises ConfigError when a listed layout would get no robot or the curriculum's
+    layout none, rather than silently dropping one.
+    """
+    from fbcl.errors import ConfigError
+
+    if fraction <= 0 or n_layouts == 0:
+        return []
+    total = int(round(fraction * num_robots))
+    if total < n_layouts or total >= num_robots:
+        raise ConfigError(f"curriculum.extra_fraction: {fraction} of agent.num_robots={num_robots} is {total} "
+                          f"robots for {n_layouts} extra layout(s); each needs at least one and the "
+                          f"curriculum's layout keeps at least one")
+    base, rest = divmod(total, n_layouts)
+    return [base + (1 if j < rest else 0) for j in range(n_layouts)]

@@ -46,7 +46,8 @@ retrain_children_fraction: 0.0
 # validation layout. Rectangles otherwise reach training only through a V8 failure after V1-V7
 # pass, and every V8/V9 collision of the furthest networks is a rectangle corner (docs/results.md).
 # 0 = off.
-# Measured 0.25 over [mixed_example, <a vertical warehouse file>] (three 30-minute seeds, session 8):
-# MEASURED_PLACEHOLDER
+# Measured 0.25 over [mixed_example, warehouse_vertical] (three 30-minute seeds, session 8): mean
+# 0.951, 0.968, 0.941 against the defaults' 0.968, 0.939, 0.950 on seeds 0-2; the V8/V9 failures
+# stayed corner collisions (docs/results.md).
 extra_layouts: []          # conf/obstacles/ names or layout files, e.g. [mixed_example, warehouse_vertical]
 extra_fraction: 0.0        # that share of agent.num_robots, in [0, 1); 0 = off

@@ -8,14 +8,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from fbcl.world._bullet import pybullet
 import torch
 from omegaconf import DictConfig
 
 from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
-from fbcl.world.arena import OBSTACLE_GROUP, World, sensor_rays
+from fbcl.world.arena import World, cast_rays, sensor_rays
 
 if TYPE_CHECKING:
     from fbcl.agents.dqn import DQNAgent
@@ -67,8 +66,7 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
         for _ in range(repeats):
             start = time.perf_counter()
             for (ray_from, ray_to), p in zip(batches, poses_log):
-                pybullet.rayTestBatch(ray_from, ray_to, collisionFilterMask=OBSTACLE_GROUP, numThreads=1,
-                                      physicsClientId=world.client)
+                cast_rays(world.client, ray_from, ray_to)
                 world.clearance(p[:, :2])
             best_floor = min(best_floor, time.perf_counter() - start)
     finally:

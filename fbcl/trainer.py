@@ -20,7 +20,7 @@ import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 import torch
@@ -31,6 +31,7 @@ from fbcl.agents.training import train_round
 from fbcl.config.tracking import LoggerConfig
 from fbcl.curriculum import CurriculumController, retrain_targets, revisit_plan, validate_curriculum_config
 from fbcl.curriculum.controller import TrainingLayout, derive_layout_seed, furthest_round
+from fbcl.curriculum.revisit import extra_robots
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
@@ -84,23 +85,33 @@ class TrainResult:
 
 
 # ---------------------------------------------------------------------- checks before any work
-def extra_training_layouts(cfg: DictConfig) -> list[Layout]:
-    """curriculum.extra_layouts loaded and checked ([] when extra_fraction is 0): none may share a
-    name with a validation layout, and each must get at least one robot."""
+def extra_training_layouts(cfg: DictConfig, suite: Sequence[Layout]) -> list[Layout]:
+    """curriculum.extra_layouts loaded and checked whenever listed; [] when extra_fraction is 0.
+
+    None may be a layout of the validation ``suite``, by the name it declares or by its obstacles
+    (a renamed copy), nor share a name with another; with extra_fraction > 0 each must get at
+    least one robot.
+    """
     from fbcl.curriculum.revisit import extra_robots
     from fbcl.layouts.suite import resolve_layout_ref
 
     cur = cfg.curriculum
-    fraction = float(cur.get("extra_fraction", 0.0) or 0.0)
-    refs = list(cur.get("extra_layouts") or [])
-    if fraction <= 0 or not refs:
-        return []
-    layouts = [resolve_layout_ref(str(ref), **arena_params(cfg)) for ref in refs]
-    suite = {str(name).upper() for name in cfg.validation.envs}
+    refs = [str(ref) for ref in (cur.get("extra_layouts") or [])]
+    layouts = [resolve_layout_ref(ref, **arena_params(cfg)) for ref in refs]
+    seen: dict[str, int] = {}
     for i, layout in enumerate(layouts):
-        if layout.name.upper() in suite:
-            raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds layout {layout.name}, a "
-                              f"validation layout; training in it would score the policy on layouts it trained in")
+        for v in suite:
+            if layout.name.upper() == v.name.upper() or layout.obstacles == v.obstacles:
+                raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds validation layout "
+                                  f"{v.name} ({'its name' if layout.name.upper() == v.name.upper() else 'its obstacles'}); "
+                                  f"training in it would score the policy on a layout it trained in")
+        if layout.name.upper() in seen:
+            raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds layout {layout.name}, as "
+                              f"curriculum.extra_layouts[{seen[layout.name.upper()]}] does; list each layout once")
+        seen[layout.name.upper()] = i
+    fraction = float(cur.get("extra_fraction", 0.0) or 0.0)
+    if fraction <= 0:
+        return []
     extra_robots(int(cfg.agent.num_robots), fraction, len(layouts))  # raises if a share is empty
     return layouts
 
@@ -120,7 +131,7 @@ def check_train_config(cfg: DictConfig) -> tuple[list[Layout], RobotSpec]:
     validate_curriculum_config(cfg.curriculum, envs, known_layouts=known)
     if cfg.curriculum.kind == "single" and not cfg.curriculum.layouts:
         layout_from_config(cfg.obstacles, **arena_params(cfg))  # it must load and pass its checks
-    extra_training_layouts(cfg)
+    extra_training_layouts(cfg, suite)
     if int(cfg.torch_threads) < 0:
         raise ConfigError(f"torch_threads: {cfg.torch_threads} must be >= 0 (0 = torch's default)")
     every = _train_metrics_every(cfg)
@@ -217,7 +228,9 @@ class CurriculumTrainer:
         self.agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions,
                               scale=scale, device=str(cfg.device), turn_direction=robot.turn_direction)
         self.state = RunState(STATE_ROOT / tracker.config_hash)
-        self.extra_layouts = extra_training_layouts(cfg)
+        self.extra_layouts = extra_training_layouts(cfg, suite)
+        self.extra_counts = extra_robots(int(cfg.agent.num_robots), float(cfg.curriculum.extra_fraction),
+                                         len(self.extra_layouts))
         self.history: list[RoundRecord] = []
         self.wall_before = 0.0  # seconds spent in earlier launches of a resumed run
         self._skip_train_steps_upto = -1
@@ -255,11 +268,7 @@ class CurriculumTrainer:
 
     def _extra_shares(self) -> list[tuple[Layout, int]]:
         """[(extra layout, robots)] of curriculum.extra_layouts / extra_fraction; [] when off."""
-        from fbcl.curriculum.revisit import extra_robots
-
-        counts = extra_robots(int(self.cfg.agent.num_robots), float(self.cfg.curriculum.extra_fraction),
-                              len(self.extra_layouts))
-        return [(layout, count) for layout, count in zip(self.extra_layouts, counts)]
+        return list(zip(self.extra_layouts, self.extra_counts))
 
     def _revisit_plan(self, round_no: int, n: int) -> tuple[list[tuple[int, int]], str]:
         """[(index into the earlier training layouts, robots)] of ``n`` robots for this round, and

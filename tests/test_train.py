@@ -62,7 +62,8 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
     ("agent.rehearsal_fraction=0.25",),
     # one of two earlier layouts in round 3: the resumed run must draw the same one
     ("curriculum.revisit_fraction=0.25", "curriculum.revisit_layouts=1"),
-], ids=["default", "rehearsal", "revisit"])
+    ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
+], ids=["default", "rehearsal", "revisit", "extra_layouts"])
 def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
@@ -259,13 +260,22 @@ def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, m
     assert not (tmp_path / "mlflow.db").exists()  # no run was started
 
 
-def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, monkeypatch):
+@pytest.mark.parametrize("fraction", ["0.25", "0.0"])  # listed layouts are checked even while off
+def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, monkeypatch, fraction):
+    import dataclasses
+
     from fbcl.layouts.suite import resolve_layout_ref
 
     monkeypatch.chdir(tmp_path)
-    copy = resolve_layout_ref("v1").save(tmp_path / "my_layout.yaml")  # the file's stem hides its name, V1
-    with pytest.raises(ConfigError, match="holds layout V1, a validation layout"):
-        train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25", f"curriculum.extra_layouts=[{copy}]"))
+    v1 = resolve_layout_ref("v1")
+    copy = v1.save(tmp_path / "my_layout.yaml")  # the file's stem hides its name, V1
+    renamed = dataclasses.replace(v1, name="MINE").save(tmp_path / "mine.yaml")  # V1's obstacles, renamed
+    for path, why in ((copy, "its name"), (renamed, "its obstacles")):
+        with pytest.raises(ConfigError, match=f"holds validation layout V1 \\({why}\\)"):
+            train(smoke_cfg(tmp_path, f"curriculum.extra_fraction={fraction}", f"curriculum.extra_layouts=[{path}]"))
+    with pytest.raises(ConfigError, match="list each layout once"):
+        train(smoke_cfg(tmp_path, f"curriculum.extra_fraction={fraction}",
+                        "curriculum.extra_layouts=[mixed_example,mixed_example]"))
     assert not (tmp_path / "mlflow.db").exists()
 
 

@@ -44,7 +44,8 @@ retrain_children_fraction: 0.0
 # Extra training layouts (not in the paper): every round this fraction of agent.num_robots trains
 # in extra_layouts (split evenly, in order) beside T_k, whatever the curriculum decides; never a
 # validation layout. Rectangles otherwise reach training only through a V8 failure after V1-V7
-# pass, and every V8/V9 collision of the furthest networks is a rectangle corner (docs/results.md).
+# pass, and nearly every V8/V9 collision of the furthest networks is a rectangle corner
+# (docs/results.md).
 # 0 = off.
 # Measured 0.25 over [mixed_example, warehouse_vertical] (three 30-minute seeds, session 8): mean
 # 0.951, 0.968, 0.941 against the defaults' 0.968, 0.939, 0.950 on seeds 0-2; the V8/V9 failures

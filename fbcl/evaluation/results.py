@@ -8,7 +8,9 @@ The JSON contract (``fbcl validate out=FILE.json``, MLflow artifacts, the curric
                "collisions": {"hit": {"circle": 0, "rectangle_edge": 0, "rectangle_corner": 0,
                                       "wall": 0},
                               "body": {"front": 0, "side": 0, "rear": 0},
-                              "last_action": {"FF": 0, ...}}}, ...], ...}
+                              "last_action": {"FF": 3, ...}}}, ...], ...}
+
+(``last_action`` lists only the actions that ended a collision.)
 
 Extra keys may be added; these never change meaning.
 """

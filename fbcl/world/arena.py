@@ -76,6 +76,20 @@ def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndar
             np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]))
 
 
+def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Hit fractions (n,) of the rays ``starts[i] -> ends[i]`` against the obstacle group, 1.0 for
+    a miss; batched by ``rayTestBatch`` below its cap, every answer checked for one hit per ray."""
+    fractions = np.empty(starts.shape[0])
+    for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
+        expected = min(_MAX_RAYS_PER_CALL, starts.shape[0] - lo)
+        hits = pybullet.rayTestBatch(starts[lo:lo + expected], ends[lo:lo + expected],
+                                     collisionFilterMask=OBSTACLE_GROUP, numThreads=1, physicsClientId=client)
+        if len(hits) != expected:
+            raise RuntimeError(f"pybullet.rayTestBatch answered {len(hits)} of {expected} rays")
+        fractions[lo:lo + expected] = [hit[2] for hit in hits]
+    return fractions
+
+
 def circle_segments(radius: float, tolerance: float) -> int:
     """Polygon sides so that the inscribed polygon stays within ``tolerance`` of the circle."""
     if tolerance >= radius:
@@ -218,17 +232,7 @@ class World:
         """Cast every selected robot's IR rays in one rayTestBatch call (split only past Bullet's cap)."""
         reach = self.robot.sensor_range
         starts, ends = sensor_rays(self.robot, self.x[idx], self.y[idx], self.heading[idx])
-        fractions = np.empty(starts.shape[0])
-        for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
-            hits = pybullet.rayTestBatch(starts[lo:lo + _MAX_RAYS_PER_CALL],
-                                         ends[lo:lo + _MAX_RAYS_PER_CALL],
-                                         collisionFilterMask=OBSTACLE_GROUP, numThreads=1,
-                                         physicsClientId=self.client)
-            expected = min(_MAX_RAYS_PER_CALL, starts.shape[0] - lo)
-            if len(hits) != expected:
-                raise RuntimeError(f"pybullet.rayTestBatch answered {len(hits)} of {expected} rays")
-            # A ray that hits nothing reports fraction 1.0, i.e. the full range.
-            fractions[lo:lo + expected] = [hit[2] for hit in hits]
+        fractions = cast_rays(self.client, starts, ends)  # a miss reports 1.0, i.e. the full range
         readings = fractions.reshape(len(idx), self.robot.n_sensors) * reach
         if self.spec.sensor_noise_std > 0:
             readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape),

@@ -92,7 +92,6 @@ def extra_training_layouts(cfg: DictConfig, suite: Sequence[Layout]) -> list[Lay
     (a renamed copy), nor share a name with another; with extra_fraction > 0 each must get at
     least one robot.
     """
-    from fbcl.curriculum.revisit import extra_robots
     from fbcl.layouts.suite import resolve_layout_ref
 
     cur = cfg.curriculum

@@ -39,6 +39,30 @@ class ObstacleArrays:
         )
 
 
+def _circle_distances(points: np.ndarray, obstacles: ObstacleArrays
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(delta, norm, dist), each (P, C): point minus centre, its length, and the signed distance to
+    the circle's boundary."""
+    delta = points[:, None, :] - obstacles.circle_xy[None, :, :]
+    norm = np.sqrt(np.einsum("pck,pck->pc", delta, delta))
+    return delta, norm, norm - obstacles.circle_r[None, :]
+
+
+def _rectangle_distances(points: np.ndarray, obstacles: ObstacleArrays
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(local_x, local_y, qx, qy, dist), each (P, R): the point in each rectangle's own frame, how
+    far beyond its half sizes it lies (negative inside), and the signed distance to its boundary."""
+    delta = points[:, None, :] - obstacles.rect_xy[None, :, :]
+    c, s = obstacles.rect_cos[None, :], obstacles.rect_sin[None, :]
+    local_x = c * delta[..., 0] + s * delta[..., 1]
+    local_y = -s * delta[..., 0] + c * delta[..., 1]
+    qx = np.abs(local_x) - obstacles.rect_half[None, :, 0]
+    qy = np.abs(local_y) - obstacles.rect_half[None, :, 1]
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    return local_x, local_y, qx, qy, outside + inside
+
+
 def obstacle_distance(points: np.ndarray, obstacles: ObstacleArrays) -> np.ndarray:
     """Distance (m) from each point (P, 2) to the nearest obstacle's boundary; negative inside.
 
@@ -46,26 +70,20 @@ def obstacle_distance(points: np.ndarray, obstacles: ObstacleArrays) -> np.ndarr
     """
     best = np.full(points.shape[0], np.inf)
     if obstacles.circle_r.size:
-        delta = points[:, None, :] - obstacles.circle_xy[None, :, :]
-        dist = np.sqrt(np.einsum("pck,pck->pc", delta, delta)) - obstacles.circle_r[None, :]
-        best = np.minimum(best, dist.min(axis=1))
+        best = np.minimum(best, _circle_distances(points, obstacles)[2].min(axis=1))
     if obstacles.rect_half.size:
-        delta = points[:, None, :] - obstacles.rect_xy[None, :, :]
-        c, s = obstacles.rect_cos[None, :], obstacles.rect_sin[None, :]
-        local_x = c * delta[..., 0] + s * delta[..., 1]
-        local_y = -s * delta[..., 0] + c * delta[..., 1]
-        qx = np.abs(local_x) - obstacles.rect_half[None, :, 0]
-        qy = np.abs(local_y) - obstacles.rect_half[None, :, 1]
-        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
-        inside = np.minimum(np.maximum(qx, qy), 0.0)
-        best = np.minimum(best, (outside + inside).min(axis=1))
+        best = np.minimum(best, _rectangle_distances(points, obstacles)[4].min(axis=1))
     return best
+
+
+def _wall_gaps(points: np.ndarray, size: tuple[float, float]) -> list[np.ndarray]:
+    """Distances (P,) to the left, bottom, right and top walls."""
+    return [points[:, 0], points[:, 1], size[0] - points[:, 0], size[1] - points[:, 1]]
 
 
 def wall_distance(points: np.ndarray, size: tuple[float, float]) -> np.ndarray:
     """Distance (m) from each point to the nearest arena wall (negative outside the arena)."""
-    return np.minimum.reduce([points[:, 0], points[:, 1], size[0] - points[:, 0],
-                              size[1] - points[:, 1]])
+    return np.minimum.reduce(_wall_gaps(points, size))
 
 
 def clearance(points: np.ndarray, radius: float, obstacles: ObstacleArrays,
@@ -93,9 +111,7 @@ def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[f
     xy = np.zeros((n, 2))
     rows = np.arange(n)
     if obstacles.circle_r.size:
-        delta = points[:, None, :] - obstacles.circle_xy[None, :, :]
-        norm = np.sqrt(np.einsum("pck,pck->pc", delta, delta))
-        dist = norm - obstacles.circle_r[None, :]
+        delta, norm, dist = _circle_distances(points, obstacles)
         j = dist.argmin(axis=1)
         d = dist[rows, j]
         unit = delta[rows, j] / np.maximum(norm[rows, j], 1e-12)[:, None]
@@ -104,18 +120,13 @@ def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[f
         kind[better] = CONTACT_KINDS.index("circle")
         xy[better] = (obstacles.circle_xy[j] + unit * obstacles.circle_r[j][:, None])[better]
     if obstacles.rect_half.size:
-        delta = points[:, None, :] - obstacles.rect_xy[None, :, :]
-        c, s = obstacles.rect_cos[None, :], obstacles.rect_sin[None, :]
-        local_x = c * delta[..., 0] + s * delta[..., 1]
-        local_y = -s * delta[..., 0] + c * delta[..., 1]
-        hx, hy = obstacles.rect_half[None, :, 0], obstacles.rect_half[None, :, 1]
-        qx, qy = np.abs(local_x) - hx, np.abs(local_y) - hy
-        dist = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
+        local_x, local_y, qx, qy, dist = _rectangle_distances(points, obstacles)
         j = dist.argmin(axis=1)
         d = dist[rows, j]
         corner = (qx[rows, j] > 0) & (qy[rows, j] > 0)
-        near_x = np.clip(local_x[rows, j], -hx[0, j], hx[0, j])
-        near_y = np.clip(local_y[rows, j], -hy[0, j], hy[0, j])
+        hx, hy = obstacles.rect_half[j, 0], obstacles.rect_half[j, 1]
+        near_x = np.clip(local_x[rows, j], -hx, hx)
+        near_y = np.clip(local_y[rows, j], -hy, hy)
         cj, sj = obstacles.rect_cos[j], obstacles.rect_sin[j]
         near = obstacles.rect_xy[j] + np.column_stack([cj * near_x - sj * near_y, sj * near_x + cj * near_y])
         better = d < best
@@ -123,14 +134,12 @@ def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[f
         kind[better] = np.where(corner, CONTACT_KINDS.index("rectangle_corner"),
                                 CONTACT_KINDS.index("rectangle_edge"))[better]
         xy[better] = near[better]
-    wall = wall_distance(points, size)
-    closer = wall < best
+    gaps = np.column_stack(_wall_gaps(points, size))
+    closer = gaps.min(axis=1) < best
     if closer.any():
         w, h = size
-        p = points[closer]
-        gaps = np.column_stack([p[:, 0], p[:, 1], w - p[:, 0], h - p[:, 1]])
-        side = gaps.argmin(axis=1)
-        on_wall = p.copy()
+        side = gaps[closer].argmin(axis=1)
+        on_wall = points[closer].copy()
         on_wall[side == 0, 0] = 0.0
         on_wall[side == 1, 1] = 0.0
         on_wall[side == 2, 0] = w

@@ -16,10 +16,11 @@ import argparse
 import json
 import os
 import platform
+import types
 import time
 
 import torch
-from omegaconf import open_dict
+from torchrl.objectives import DQNLoss
 
 
 def main() -> None:
@@ -29,10 +30,10 @@ def main() -> None:
     parser.add_argument("overrides", nargs="*", help="Hydra overrides")
     args = parser.parse_args()
 
-    from fbcl.agents.training import train_round
     from fbcl.benchmarks import bench_agent
     from fbcl.config.loader import load_config
     from fbcl.layouts.resolve import arena_params, layout_from_config
+    from fbcl.training.collect import train_round
     from fbcl.world.arena import World
 
     cfg = load_config(args.overrides)
@@ -43,8 +44,7 @@ def main() -> None:
         return World(robot, world_spec, layout, int(cfg.agent.num_robots), seed=int(cfg.seed))
 
     updates_per_batch = int(cfg.agent.updates_per_batch)
-    with open_dict(agent.cfg):
-        agent.cfg.updates_per_batch = 0
+    agent.cfg.updates_per_batch = 0
     collect = train_round(agent, world(), args.frames, seed=1, label="collect only", log_every_s=1e9)
     batches = collect.frames // int(cfg.agent.frames_per_batch)
 
@@ -55,12 +55,13 @@ def main() -> None:
 
     time_updates()  # warm-up
     update_s = time_updates()
-    agent.td_loss = agent.reference_loss  # the same steps through TorchRL's DQNLoss
+    # the same steps through TorchRL's own DQNLoss.forward (FusedDQNLoss's parent; without the
+    # action-gap term, which costs one more target pass there)
+    agent.loss.forward = types.MethodType(DQNLoss.forward, agent.loss)
     reference_s = time_updates()
-    del agent.td_loss
+    del agent.loss.forward
 
-    with open_dict(agent.cfg):
-        agent.cfg.updates_per_batch = updates_per_batch
+    agent.cfg.updates_per_batch = updates_per_batch
     full = train_round(agent, world(), args.frames, seed=2, label="full round", log_every_s=1e9)
 
     ms_per_update = 1000 * update_s / args.updates

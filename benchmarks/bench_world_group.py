@@ -1,9 +1,9 @@
-"""What revisiting earlier layouts costs in collection: one world against a WorldGroup.
+"""What training in several layouts at once costs in collection: one world against a WorldGroup.
 
     python benchmarks/bench_world_group.py                  # 128 robots: T4 alone vs T4 + 4 layouts
     python benchmarks/bench_world_group.py --frames 40000 -- torch_threads=1
 
-``curriculum.revisit_fraction=0.25`` with 4 earlier layouts trains 96 robots in the current layout
+``curriculum.extra_fraction=0.25`` over 4 extra layouts trains 96 robots in the curriculum's layout
 and 8 in each of 4 others, each layout its own PyBullet world. This times collection alone
 (agent.updates_per_batch=0, the policy still runs) for the same robots in one world and in such a
 group, and prints one JSON object with frames/s and ms per collector batch.
@@ -16,35 +16,33 @@ import json
 import platform
 
 import torch
-from omegaconf import open_dict
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--frames", type=int, default=40_000, help="env frames per timed part")
     parser.add_argument("--layouts", nargs="+", default=["t4", "t1", "t2", "t3", "v1"],
-                        help="the current layout first, then the revisited ones")
-    parser.add_argument("--fraction", type=float, default=0.25, help="share of the robots revisiting")
+                        help="the curriculum's layout first, then the extra ones")
+    parser.add_argument("--fraction", type=float, default=0.25, help="share of the robots in the extra layouts")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides")
     args = parser.parse_args()
 
-    from fbcl.agents.training import train_round
     from fbcl.benchmarks import bench_agent
     from fbcl.config.loader import load_config
-    from fbcl.curriculum import revisit_plan
     from fbcl.layouts.resolve import arena_params
     from fbcl.layouts.suite import resolve_layout_ref
     from fbcl.world.arena import World
+    from fbcl.training.collect import train_round
+    from fbcl.training.worlds import extra_robots
     from fbcl.world.group import WorldGroup
 
     cfg = load_config(args.overrides)
     layouts = [resolve_layout_ref(name, **arena_params(cfg)) for name in args.layouts]
     robot, spec, agent = bench_agent(cfg, layouts[0])
-    with open_dict(agent.cfg):
-        agent.cfg.updates_per_batch = 0
+    agent.cfg.updates_per_batch = 0
     n = int(cfg.agent.num_robots)
-    plan = revisit_plan(n, args.fraction, [layout.name for layout in layouts[1:]], len(layouts) - 1, seed=0)
-    shares = [(layouts[0], n - sum(c for _, c in plan))] + [(layouts[1 + i], c) for i, c in plan]
+    counts = extra_robots(n, args.fraction, len(layouts) - 1)
+    shares = [(layouts[0], n - sum(counts)), *zip(layouts[1:], counts)]
 
     train_round(agent, World(robot, spec, layouts[0], n, seed=0), 2 * int(cfg.agent.frames_per_batch), seed=0,
                 label="warm-up", log_every_s=1e9)

@@ -22,7 +22,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from fbcl.config.loader import load_config
-    from fbcl.trainer import train
+    from fbcl.training import train
 
     rows = []
     for name in args.layouts:

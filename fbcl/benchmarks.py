@@ -83,12 +83,14 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
 def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, DQNAgent]:
     """(robot, world spec, fresh DQNAgent) for a training benchmark in ``layout``, with the
     config's torch threads and seed applied, as ``fbcl train`` would build them."""
-    from fbcl.agents.dqn import DQNAgent, observation_scale
-    from fbcl.agents.training import set_torch_threads
+    from omegaconf import OmegaConf
 
-    set_torch_threads(int(cfg.torch_threads))
+    from fbcl.agents.dqn import DQNAgent, observation_scale
+    from fbcl.runtime import set_torch_threads
+
+    set_torch_threads(cfg.torch_threads)
     torch.manual_seed(int(cfg.seed))
     robot, world_spec = specs_from_config(cfg, layout)
     scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
-    agent = DQNAgent(cfg.agent, obs_dim=3 * (2 + robot.n_sensors), n_actions=robot.n_actions, scale=scale)
+    agent = DQNAgent(OmegaConf.to_object(cfg.agent), obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale)
     return robot, world_spec, agent

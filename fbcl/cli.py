@@ -1,7 +1,10 @@
 """``fbcl <command> [verb] [hydra overrides]``: one console script, each command a Hydra app over conf/.
 
 Each command module exposes ``run(cfg, verb) -> dict`` (the plain function tests call), a one-line
-``SUMMARY``, and, where it has sub-commands, ``VERBS`` (verb -> one-line description).
+``SUMMARY``, ``reads(cfg, verb)`` (what it reads of the config: fbcl.commands.overrides) and, where it
+has sub-commands, ``VERBS`` (verb -> one-line description). A command-line override the command
+would not read is refused (exit status 2) before any work or MLflow run starts; with ``-m``, every
+job of the sweep is checked before the first one runs.
 """
 
 from __future__ import annotations
@@ -35,36 +38,70 @@ def _usage() -> str:
         lines.append(f"  {name:<10} {summary}")
         for verb, text in (verbs or {}).items():
             lines.append(f"    {verb:<12} {text}")
-    lines += ["", "Overrides are Hydra's: `fbcl train curriculum.p_success=0.95 seed=3`, "
-              "`fbcl train -m seed=0,1,2`.", "`fbcl <command> --help` lists the config groups."]
+    lines += ["", ("Overrides are Hydra's: `fbcl train curriculum.p_success=0.95 seed=3`, "
+                   "`fbcl train -m seed=0,1,2`."), "`fbcl <command> --help` lists the config groups."]
     return "\n".join(lines)
 
 
 def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[str]) -> None:
     import hydra
+    from hydra.core.hydra_config import HydraConfig
     from omegaconf import DictConfig
 
+    from fbcl.commands.overrides import check_overrides, check_sweep
     from fbcl.config.loader import conf_dir
     from fbcl.config.schema import register_configs
     from fbcl.errors import ConfigError
 
     register_configs()
     job = f"{command}-{verb}" if verb else command
+    name = f"{command} {verb}" if verb else command
+
+    def refuse(exc: ConfigError, logged: bool = True) -> None:
+        if logged:  # into the job's log (Hydra configures logging for a job only)
+            log.error("%s", exc)
+        sys.stderr.write(f"fbcl {job}: error: {exc}\n")
+        raise SystemExit(2) from None
 
     @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
     def app(cfg: DictConfig) -> object:
         try:
+            check_overrides(list(HydraConfig.get().overrides.task), module.reads(cfg, verb), name)
             return module.run(cfg, verb)
         except ConfigError as exc:
-            log.error("%s", exc)
-            sys.stderr.write(f"fbcl {job}: error: {exc}\n")
-            raise SystemExit(2) from None
+            refuse(exc)
+
+    sweep = _sweep_overrides(argv)
+    if sweep is not None:  # -m: refuse an unread key before the first job runs
+        try:
+            check_sweep(sweep, lambda cfg: module.reads(cfg, verb), name)
+        except ConfigError as exc:
+            refuse(exc, logged=False)
 
     # TorchRL logs every storage it creates at INFO on stdout; it reads its level at import.
     os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
     logging.getLogger("torchrl").setLevel(logging.WARNING)
     sys.argv = [f"fbcl-{job}", *argv]
     app()
+
+
+def _sweep_overrides(argv: list[str]) -> list[str] | None:
+    """The overrides of a ``-m`` command line (as Hydra's own argument parser reads it), else None."""
+    import contextlib
+    import io
+
+    from hydra._internal.utils import get_args_parser
+
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            args = get_args_parser().parse_args(argv)
+    except SystemExit:  # Hydra reports a bad command line itself
+        return None
+    if not args.multirun or args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
+        return None
+    if args.config_name or args.config_path or args.config_dir:  # not conf/config.yaml: each job checks itself
+        return None
+    return list(args.overrides)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from omegaconf import OmegaConf
 
-from fbcl.agents.checkpoint import load_greedy_policy
-from fbcl.agents.dqn import DQNAgent, observation_scale
+from fbcl.agents.dqn import DQNAgent, load_greedy_policy, observation_scale
 from fbcl.config.loader import load_config
 from fbcl.errors import ConfigError
 
@@ -16,13 +16,13 @@ from fbcl.errors import ConfigError
 def agent():
     cfg = load_config(["experiment=smoke"])
     torch.manual_seed(0)
-    return DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8))
 
 
 def test_round_trip_gives_the_same_greedy_actions(agent, tmp_path):
     path = tmp_path / "agent.pt"
     agent.save(str(path))
-    policy = load_greedy_policy(str(path))
+    policy = load_greedy_policy(str(path), 30, 6)
     obs = np.random.default_rng(0).uniform(0, 1, (50, 30)).astype(np.float32)
     assert np.array_equal(policy.act(obs), agent.greedy().act(obs))
 
@@ -34,7 +34,7 @@ def test_full_state_restores_optimizer_counters_and_rng(agent, tmp_path):
     agent.save(str(path))
     expected = torch.rand(3)  # the RNG draw right after saving
     cfg = load_config(["experiment=smoke"])
-    other = DQNAgent(cfg.agent, 30, 6, observation_scale(2.83, 0.04, 8))
+    other = DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8))
     other.load_state_dict(torch.load(path, weights_only=True))
     assert other.counters.frames == 1234 and other.counters.updates == 56
     assert other.epsilon == pytest.approx(0.37)
@@ -45,14 +45,14 @@ def test_full_state_restores_optimizer_counters_and_rng(agent, tmp_path):
 
 def test_missing_checkpoint(tmp_path):
     with pytest.raises(ConfigError, match="does not exist"):
-        load_greedy_policy(str(tmp_path / "nope.pt"))
+        load_greedy_policy(str(tmp_path / "nope.pt"), 30, 6)
 
 
 def test_not_a_checkpoint(tmp_path):
     path = tmp_path / "junk.pt"
     path.write_text("hello")
     with pytest.raises(ConfigError, match="not a loadable checkpoint"):
-        load_greedy_policy(str(path))
+        load_greedy_policy(str(path), 30, 6)
 
 
 class _Payload:  # a pickled object: weights_only loading must refuse to run it
@@ -63,14 +63,14 @@ def test_pickled_objects_are_refused(tmp_path):
     path = tmp_path / "evil.pt"
     torch.save({"format": "fbcl-dqn-1", "payload": _Payload()}, path)
     with pytest.raises(ConfigError, match="not a loadable checkpoint"):
-        load_greedy_policy(str(path))
+        load_greedy_policy(str(path), 30, 6)
 
 
 def test_mismatched_sizes_are_refused(agent, tmp_path):
     path = tmp_path / "agent.pt"
     agent.save(str(path))
     with pytest.raises(ConfigError, match="takes 30 observations and gives 6 actions.*has 20 and 6"):
-        load_greedy_policy(str(path), obs_dim=20)
+        load_greedy_policy(str(path), obs_dim=20, n_actions=6)
 
 
 def test_runs_uri(agent, tmp_path, monkeypatch):
@@ -83,6 +83,6 @@ def test_runs_uri(agent, tmp_path, monkeypatch):
     mlflow.set_tracking_uri(uri)
     with mlflow.start_run() as run:
         mlflow.log_artifact(str(path), "model")
-    policy = load_greedy_policy(f"runs:/{run.info.run_id}/model/agent.pt")
+    policy = load_greedy_policy(f"runs:/{run.info.run_id}/model/agent.pt", 30, 6)
     obs = np.zeros((4, 30), dtype=np.float32)
     assert np.array_equal(policy.act(obs), agent.greedy().act(obs))

@@ -30,7 +30,8 @@ def schema_merge(path: Path):
 def test_yaml_matches_schema_and_validates(kind):
     node = schema_merge(FILES[kind])
     assert node.kind == kind
-    assert set(yaml.safe_load(FILES[kind].read_text())) == {f.name for f in dataclasses.fields(CurriculumConfig)}
+    # live knobs only: every key is the schema's, and the schema's defaults cover the rest
+    assert set(yaml.safe_load(FILES[kind].read_text())) <= {f.name for f in dataclasses.fields(CurriculumConfig)}
     known = {"t1", "t2", "t3", "t4"}
     checked = validate_curriculum_config(node, SUITE, known_layouts=known)
     assert isinstance(checked, CurriculumConfig)

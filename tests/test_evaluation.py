@@ -157,7 +157,7 @@ def test_figures_are_written(base_cfg, tmp_path):
     ((1.98, 0.30), "wall", (2.00, 0.30)),
 ])
 def test_nearest_contact_names_the_feature(point, kind, nearest):
-    from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+    from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
 
     obstacles = ObstacleArrays.from_layout(make_layout(*SHELF_AND_POST))
     kinds, xy = nearest_contact(np.array([point]), obstacles, (2.0, 2.0))
@@ -166,7 +166,7 @@ def test_nearest_contact_names_the_feature(point, kind, nearest):
 
 
 def test_nearest_contact_finds_a_rotated_corner():
-    from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+    from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
 
     square = {"type": "rectangle", "x": 1.0, "y": 1.0, "width": 0.2, "height": 0.2, "yaw": math.pi / 4}
     obstacles = ObstacleArrays.from_layout(make_layout(square))

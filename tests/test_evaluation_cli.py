@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import sys
-import types
 
 import pytest
 from hydra.errors import HydraException
@@ -85,18 +83,16 @@ def test_checkpoint_policy_goes_through_load_greedy_policy(monkeypatch, tmp_path
     ckpt.write_bytes(b"not really a checkpoint")
     calls = []
 
-    def load_greedy_policy(path_or_uri: str, device: str = "cpu", cfg=None, turn_hysteresis=None,
-                           turn_direction=None):
-        calls.append((path_or_uri, device, turn_hysteresis, list(turn_direction)))
+    def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu", cfg=None):
+        calls.append((path_or_uri, device, n_actions))
         return ConstantPolicy(3, name="fake-dqn")
 
-    monkeypatch.setitem(sys.modules, "fbcl.agents.checkpoint",
-                        types.SimpleNamespace(load_greedy_policy=load_greedy_policy))
+    monkeypatch.setattr("fbcl.agents.dqn.checkpoint.load_greedy_policy", load_greedy_policy)
     out_dir = tmp_path / "res"
     payload = validate.run(load_config(["policy=checkpoint", f"policy.path={ckpt}", "validation.envs=[t1]",
                                         "validation.max_starts=4", "validation.max_steps=10",
                                         f"out={out_dir}/"]))
-    assert calls == [(str(ckpt), "cpu", None, [0, 0, -1, 1, 1, -1])]  # the configured robot's turns
+    assert calls == [(str(ckpt), "cpu", 6)]  # the configured robot's six actions
     assert payload["policy"] == "fake-dqn" and payload["envs"][0]["timeout"] == 4
     assert json.loads((out_dir / "validation.json").read_text())["envs"][0]["episodes"] == 4
     assert sorted(p.name for p in out_dir.glob("*.png")) == ["failure_T1.png", "trajectories.png"]

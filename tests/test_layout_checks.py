@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fbcl.layouts.checks import (check_layout, layout_violations, min_pair_gap, obstacle_gap,
-                                 reachable_mask, straight_line_blocked)
+from fbcl.layouts.checks import check_layout, layout_violations, reachable_mask, straight_line_blocked
+from fbcl.layouts.geometry import min_pair_gap, obstacle_gap
 from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, layout_from_dict
 from fbcl.layouts.resolve import layout_from_config, load_layout_file
 

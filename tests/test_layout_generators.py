@@ -9,9 +9,11 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from fbcl.layouts.checks import extent, layout_violations, min_pair_gap, point_distances, wall_gap
-from fbcl.layouts.generators import KINDS, describe_kinds, generate, normalize
+from fbcl.layouts.checks import layout_violations
+from fbcl.layouts.generators import KINDS, describe_kinds, normalize
+from fbcl.layouts.geometry import extent, min_pair_gap, point_distances, wall_gap
 from fbcl.layouts.model import Circle, LayoutError, Rectangle
+from fbcl.layouts.resolve import generate
 
 GOAL = (1.0, 1.0)
 PROPS = settings(max_examples=50, deadline=None)

@@ -11,7 +11,7 @@ from fbcl.config.mutation import MutationConfig
 from fbcl.layouts.checks import layout_violations
 from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle
 from fbcl.layouts.mutate import derive_seed, mutate_layout
-from fbcl.layouts.suite import resolve_layout_ref
+from fbcl.layouts.resolve import resolve_layout_ref
 
 PAPER = MutationConfig()  # σ_n = 8, σ_x = σ_y = 0.1 m, σ_r = 0.01 m (conf/mutation/paper.yaml)
 SEEDS = range(400)

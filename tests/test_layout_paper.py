@@ -9,11 +9,11 @@ import pytest
 import yaml
 
 from fbcl.config.loader import conf_dir
-from fbcl.layouts.checks import (layout_violations, min_pair_gap, reachable_mask,
-                                 straight_line_blocked)
-from fbcl.layouts.generators import generate
+from fbcl.layouts.checks import layout_violations, reachable_mask, straight_line_blocked
+from fbcl.layouts.geometry import min_pair_gap
 from fbcl.layouts.model import Circle, Rectangle
-from fbcl.layouts.suite import moved_starts, resolve_layout_ref, validation_starts
+from fbcl.layouts.resolve import generate, resolve_layout_ref
+from fbcl.layouts.suite import moved_starts, validation_starts
 
 PAPER = [f"t{i}" for i in range(1, 5)] + [f"v{i}" for i in range(1, 10)]
 STORED = PAPER[1:]  # T1 is empty and made by hand

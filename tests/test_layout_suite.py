@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from fbcl.config.validation import StartProtocolConfig, ValidationConfig
+from fbcl.errors import ConfigError
+from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle
-from fbcl.layouts.suite import (available_layouts, load_suite, moved_starts, protocol_starts,
-                                resolve_layout_ref, validation_starts)
-from fbcl.world.geometry import ObstacleArrays, clearance
+from fbcl.layouts.resolve import available_layouts, resolve_layout_ref
+from fbcl.layouts.suite import load_suite, moved_starts, protocol_starts, validation_starts
 
 R = 0.035
 
@@ -58,7 +59,7 @@ def test_bad_layout_file_in_a_suite_is_checked(tmp_path):
 def test_load_suite_order_and_errors():
     suite = load_suite(vcfg(envs=["v3", "V1", "t4"]))
     assert [s.name for s in suite] == ["V3", "V1", "T4"]
-    with pytest.raises(LayoutError, match="lists no layouts"):
+    with pytest.raises(ConfigError, match="the validation suite is empty"):
         load_suite(vcfg(envs=[]))
     with pytest.raises(LayoutError, match=r"validation.envs\[1\] \('nope'\)"):
         load_suite(vcfg(envs=["v1", "nope"]))

@@ -5,14 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from omegaconf import OmegaConf
 
 from fbcl.agents.dqn import DQNAgent, observation_scale
 from fbcl.agents.policy import RandomPolicy
-from fbcl.agents.training import train_round
 from fbcl.commands.common import make_world
 from fbcl.config.loader import load_config
 from fbcl.evaluation.runner import evaluate_layout
 from fbcl.layouts.suite import resolve_layout_ref
+from fbcl.training.collect import train_round
 
 # A 1 m x 1 m arena with the goal in the middle: the task in miniature, learnable in seconds.
 SMALL_TASK = ["world.size=[1.0,1.0]", "world.goal=[0.5,0.5]", "world.max_steps=200",
@@ -30,7 +31,7 @@ def test_dqn_learns_to_reach_the_goal():
         cfg = load_config(SMALL_TASK)
         layout = resolve_layout_ref("t1")
         world = make_world(cfg, layout, num_robots=16)
-        agent = DQNAgent(cfg.agent, 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8))
+        agent = DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8))
         stats = train_round(agent, world, 16_000, seed=0)
         assert stats.frames == 16_000 and stats.updates > 3000
         angles = np.linspace(0, 2 * np.pi, 32, endpoint=False)
@@ -50,7 +51,7 @@ def test_training_metrics_come_every_few_batches_as_means_over_them():
                        "agent.batch_size=32"])
     layout = resolve_layout_ref("t1")
     world = make_world(cfg, layout, num_robots=16)
-    agent = DQNAgent(cfg.agent, 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8))
+    agent = DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8))
     calls: list[tuple[dict[str, float], int]] = []
     stats = train_round(agent, world, 10 * 64, seed=0, metrics_every=4,
                         on_batch=lambda metrics, frames: calls.append((metrics, frames)))

@@ -293,21 +293,18 @@ def test_append_jsonl_never_appends_to_a_stale_local_file(make_cfg, tmp_path):
 
 
 def test_dict_text_figure_artifacts(make_cfg):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
+
+    from fbcl.figures import new_figure
 
     cfg = make_cfg()
     with Tracker(cfg, "validate") as tracker:
         tracker.log_dict({"envs": [{"name": "V1", "success_rate": np.float64(0.5)}]}, "validation/round_1.json")
         tracker.log_dict({"name": "T2", "obstacles": np.zeros((2, 3))}, "layouts/T2.yaml")
         tracker.log_text("hello", "notes/readme.txt")
-        fig, ax = plt.subplots()
-        ax.plot([0, 1], [0, 1])
+        fig = new_figure((4, 3))
+        fig.subplots().plot([0, 1], [0, 1])
         tracker.log_figure(fig, "plots/success.png")
-        plt.close(fig)
         assert json.loads(tracker.download_artifact("validation/round_1.json").read_text())["envs"][0][
             "success_rate"] == 0.5
         assert OmegaConf.load(tracker.download_artifact("layouts/T2.yaml")).obstacles[1] == [0.0, 0.0, 0.0]

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, field
 
 import pytest
 import torch
 
+from fbcl.config.agent import AgentConfig
 from fbcl.config.loader import load_config
+from fbcl.config.schema import FbclConfig
 from fbcl.errors import ConfigError
-from fbcl.trainer import train
+from fbcl.training import train
 
 DECISION_KEYS = ["round", "id_train", "id_val", "training_env", "validated", "p_success", "action",
                  "failed_env", "next_training_env", "layout", "reason"]
@@ -57,13 +60,19 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
             "plots/trajectories.png"} <= plots
 
 
+def _interrupt_after_round(n: int):
+    """An on_round callback that stops the run after round ``n`` as Ctrl-C would."""
+    def on_round(record):
+        if record.round == n:
+            raise KeyboardInterrupt(f"stopped after round {n}")
+    return on_round
+
+
 @pytest.mark.parametrize("extra", [
-    (),
-    ("agent.rehearsal_fraction=0.25",),
-    # one of two earlier layouts in round 3: the resumed run must draw the same one
-    ("curriculum.revisit_fraction=0.25", "curriculum.revisit_layouts=1"),
-    ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
-], ids=["default", "rehearsal", "revisit", "extra_layouts"])
+    pytest.param((), id="default"),
+    pytest.param(("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
+                 id="extra_layouts", marks=pytest.mark.slow),
+])
 def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
@@ -74,10 +83,7 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
 
     monkeypatch.chdir(split_dir)
     with pytest.raises(KeyboardInterrupt):
-        train(smoke_cfg(split_dir, *extra), stop_after_rounds=1)
-    if "agent.rehearsal_fraction=0.25" in extra:  # round 1 left T1 (an untrained net fails V1): its chunk is in the saved state
-        (state,) = (split_dir / "outputs" / "state").iterdir()
-        assert (state / "rehearsal.pt").is_file()
+        train(smoke_cfg(split_dir, *extra), on_round=_interrupt_after_round(1))
     client = _client(split_dir)
     (killed,) = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])
     assert killed.info.status == "KILLED"
@@ -97,38 +103,57 @@ def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monk
     assert [json.loads(line)["round"] for line in open(local)] == [1, 2, 3]
 
 
-def _spy_on_training_worlds(monkeypatch) -> dict[int, list[tuple[str, int]]]:
-    """{round: [(layout, robots) per world]} of every training round, filled as the run goes."""
-    from fbcl.trainer import CurriculumTrainer
-
-    worlds: dict[int, list[tuple[str, int]]] = {}
-    original = CurriculumTrainer._training_world
-
-    def spy(self, layout, round_no):
-        world, revisited = original(self, layout, round_no)
-        worlds[round_no] = [(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])]
-        return world, revisited
-    monkeypatch.setattr(CurriculumTrainer, "_training_world", spy)
-    return worlds
+@dataclass
+class _NextAgentConfig(AgentConfig):
+    new_knob: float = 0.5  # a key the next release adds, with its default
 
 
-def test_revisit_fraction_trains_a_share_of_the_robots_in_earlier_layouts(tmp_path, monkeypatch):
+@dataclass
+class _NextSchema(FbclConfig):
+    agent: _NextAgentConfig = field(default_factory=_NextAgentConfig)
+
+
+def test_a_release_that_adds_a_config_key_still_resumes_an_interrupted_run(tmp_path, monkeypatch):
+    """The resume hash covers what differs from the schema's defaults: a new key with a default
+    (in the schema and so in every composed config) leaves it, and the run resumes."""
+    import fbcl.config.schema as schema
+    from fbcl.tracking import config_hash
+
     monkeypatch.chdir(tmp_path)
-    worlds = _spy_on_training_worlds(monkeypatch)
-    result = train(smoke_cfg(tmp_path, "curriculum.revisit_fraction=0.25"))
-    assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
-    assert worlds[1] == [("T1", 8)]  # nothing earlier in round 1
-    assert worlds[2] == [("T2", 6), ("T1", 2)]  # 0.25 of 8 robots
-    assert worlds[3][0] == ("T3", 6) and sorted(worlds[3][1:]) == [("T1", 1), ("T2", 1)]
+    with pytest.raises(KeyboardInterrupt):
+        train(smoke_cfg(tmp_path), on_round=_interrupt_after_round(1))
+    before = config_hash(smoke_cfg(tmp_path))
+
+    monkeypatch.setattr(schema, "FbclConfig", _NextSchema)
+    cfg = smoke_cfg(tmp_path, "resume=true")
+    assert cfg.agent.new_knob == 0.5 and config_hash(cfg) == before
+    assert config_hash(smoke_cfg(tmp_path, "agent.new_knob=0.7")) != before  # a new value is a new experiment
+    resumed = train(cfg)
     client = _client(tmp_path)
-    history = client.get_metric_history(result.run_id, "curriculum/revisit_robots")
-    assert [(m.step, m.value) for m in history] == [(2, 2.0), (3, 2.0)]
+    (run,) = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])
+    assert resumed.run_id == run.info.run_id and run.info.status == "FINISHED"
+    assert [m.step for m in client.get_metric_history(run.info.run_id, "curriculum/round")] == [1, 2, 3]
+
+
+def _spy_on_training_worlds(monkeypatch) -> list[list[tuple[str, int]]]:
+    """[(layout, robots) per world] of every training round, in order, filled as the run goes."""
+    from fbcl.training.worlds import TrainingWorlds
+
+    worlds: list[list[tuple[str, int]]] = []
+    original = TrainingWorlds.build
+
+    def spy(self, layout, seed):
+        world = original(self, layout, seed)
+        worlds.append([(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])])
+        return world
+    monkeypatch.setattr(TrainingWorlds, "build", spy)
+    return worlds
 
 
 def _scripted_validation(monkeypatch, rates_by_round):
     """Validation outcomes scripted per round (V1's success rate), so the furthest round is known;
     training, checkpoints and the final pass stay real."""
-    from fbcl.trainer import CurriculumTrainer
+    from fbcl.training import CurriculumTrainer
 
     def validate(self):
         rate = rates_by_round[self.controller.round]  # rounds done so far = this round - 1
@@ -137,75 +162,16 @@ def _scripted_validation(monkeypatch, rates_by_round):
     monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
 
 
-def test_retrain_children_fraction_sends_a_share_to_the_failed_layouts_children(tmp_path, monkeypatch):
-    """T2 is made from V1, T3 from V4 and T4 from V7. When V1 fails again (round 3), round 4 puts a
-    quarter of the robots in T2; when V4 fails again in T4 (round 5), round 6 puts them in T3."""
-    from fbcl.trainer import CurriculumTrainer
-
-    monkeypatch.chdir(tmp_path)
-    script = [{"V1": 0.5}, {"V1": 1.0, "V4": 0.5}, {"V1": 0.5}, {"V1": 1.0, "V4": 1.0, "V7": 0.5},
-              {"V1": 1.0, "V4": 0.5}, {"V1": 0.5}]
-
-    def validate(self):
-        return [{"env": env, "success_rate": rate, "episodes": 8, "collision_rate": 1.0 - rate,
-                 "timeout_rate": 0.0, "immobile_rate": 0.0, "wall_s": 0.0}
-                for env, rate in script[self.controller.round].items()]
-    monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
-    worlds = _spy_on_training_worlds(monkeypatch)
-    result = train(smoke_cfg(tmp_path, "curriculum.retrain_children_fraction=0.25", "curriculum.max_rounds=6",
-                             "validation.envs=[v1,v4,v7]"))
-    assert [d["action"] for d in result.decisions] == ["new_env", "new_env", "retrain", "new_env", "retrain",
-                                                       "budget"]
-    assert [d["layout"]["parent"] for d in result.decisions if d["layout"]] == ["V1", "V4", "V7"]
-    assert worlds == {1: [("T1", 8)], 2: [("T2", 8)], 3: [("T3", 8)],
-                      4: [("T3", 6), ("T2", 2)],  # V1 failed again: its child T2
-                      5: [("T4", 8)],  # after a new_env: every robot in the new layout
-                      6: [("T4", 6), ("T3", 2)]}  # V4 failed again: its child T3
-    history = _client(tmp_path).get_metric_history(result.run_id, "curriculum/revisit_robots")
-    assert [(m.step, m.value) for m in history] == [(4, 2.0), (6, 2.0)]
-
-
-def test_turn_hysteresis_validates_with_a_stateful_policy_and_is_kept_in_the_checkpoint(tmp_path, monkeypatch):
-    from fbcl.agents.policy import TurnHysteresis
-    from fbcl.evaluation import runner
-
-    monkeypatch.chdir(tmp_path)
-    played = []
-    original = runner.play
-
-    def spy(world, starts, policy):
-        played.append(getattr(policy, "hysteresis", None))
-        return original(world, starts, policy)
-    monkeypatch.setattr(runner, "play", spy)
-    result = train(smoke_cfg(tmp_path, "agent.turn_hysteresis=0.2", "curriculum.max_rounds=1"))
-    assert played and all(isinstance(h, TurnHysteresis) and h.margin == 0.2 for h in played)
-    state = torch.load(result.checkpoint, weights_only=True)
-    assert state["agent_cfg"]["turn_hysteresis"] == 0.2
-
-
 def _greedy_weights(client, run_id, path, tmp_path):
     return torch.load(client.download_artifacts(run_id, path, str(tmp_path)), weights_only=True)["greedy_network"]
 
 
-@pytest.mark.parametrize("final_network, expected_round, extra", [
-    ("best", 2, ()), ("last", 3, ()),
-    ("best", 2, ("agent.turn_hysteresis=0.2",)),  # the best network is reloaded with its margin and turns
-])
+@pytest.mark.parametrize("final_network, expected_round", [("best", 2), ("last", 3)])
 def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, monkeypatch, final_network,
-                                                                    expected_round, extra):
-    from fbcl.evaluation import runner
-
+                                                                    expected_round):
     monkeypatch.chdir(tmp_path)
     _scripted_validation(monkeypatch, [0.25, 0.875, 0.5])
-    margins = []  # of every policy the final passes play (validation is scripted)
-    original_play = runner.play
-
-    def spy(world, starts, policy):
-        margins.append(getattr(getattr(policy, "hysteresis", None), "margin", None))
-        return original_play(world, starts, policy)
-    monkeypatch.setattr(runner, "play", spy)
-    result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}", *extra))
-    assert margins and set(margins) == {0.2 if extra else None}
+    result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}"))
     assert result.rounds == 3 and result.final_round == expected_round
     client = _client(tmp_path)
     run = client.get_run(result.run_id)
@@ -237,12 +203,7 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
     ("agent.frames_per_round=-5", "agent.frames_per_round"),
     ("curriculum.max_frames=0", "max_frames"),
     ("logger.train_metrics_every=0", "logger.train_metrics_every"),
-    ("curriculum.revisit_fraction=1.0", "curriculum.revisit_fraction"),
-    ("curriculum.revisit_fraction=-0.1", "curriculum.revisit_fraction"),
-    ("curriculum.revisit_layouts=0", "curriculum.revisit_layouts"),
-    ("curriculum.retrain_children_fraction=1.0", "curriculum.retrain_children_fraction"),
-    ("curriculum.retrain_children_fraction=-0.5", "curriculum.retrain_children_fraction"),
-    ("agent.turn_hysteresis=-0.2", "agent.turn_hysteresis"),
+    ("torch_threads=-1", "torch_threads"),
     ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
     ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
     ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts is empty"),
@@ -282,16 +243,12 @@ def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, m
 def test_extra_layouts_train_a_share_of_the_robots_every_round(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     worlds = _spy_on_training_worlds(monkeypatch)
-    result = train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25", "curriculum.revisit_fraction=0.25",
+    result = train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25",
                              "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"))
     assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
     extra = [("MIXED_EXAMPLE", 1), ("WAREHOUSE_VERTICAL", 1)]  # 0.25 of 8 robots, split evenly
-    assert worlds[1] == [("T1", 6), *extra]  # nothing earlier to revisit in round 1
-    assert worlds[2] == [("T2", 4), ("T1", 2), *extra]  # revisit_fraction takes 0.25 of the other 6
-    assert worlds[3][0] == ("T3", 4) and worlds[3][-2:] == extra
+    assert worlds == [[("T1", 6), *extra], [("T2", 6), *extra], [("T3", 6), *extra]]
     client = _client(tmp_path)
-    history = client.get_metric_history(result.run_id, "curriculum/revisit_robots")
-    assert [(m.step, m.value) for m in history] == [(2, 2.0), (3, 2.0)]  # the extra robots are not revisits
     stored = [a.path for a in client.list_artifacts(result.run_id, "layouts/extra")]
     assert stored == ["layouts/extra/MIXED_EXAMPLE.yaml", "layouts/extra/WAREHOUSE_VERTICAL.yaml"]
 

@@ -1,4 +1,4 @@
-"""WorldGroup: several layouts as one batch of robots (curriculum.revisit_fraction), and revisit_plan."""
+"""WorldGroup: several layouts as one batch of robots (curriculum.extra_layouts), and the extra shares."""
 
 from __future__ import annotations
 
@@ -9,16 +9,15 @@ import pytest
 import torch
 from torchrl.envs.utils import check_env_specs
 
-from fbcl.curriculum import retrain_targets, revisit_plan
 from fbcl.envs import stacked_env
 from fbcl.errors import ConfigError
+from fbcl.training.worlds import extra_robots
 from fbcl.world import World
 from fbcl.world.group import WorldGroup
 
 from conftest import make_layout
 
 CIRCLE = {"type": "circle", "x": 0.7, "y": 0.7, "radius": 0.1}
-PINNED_PLAN = [(2, 8), (6, 8), (7, 8), (10, 8)]  # revisit_plan(128, 0.25, T1..T11, 4, seed=12345)
 BOX = {"type": "rectangle", "x": 1.4, "y": 0.6, "width": 0.3, "height": 0.1, "yaw": 0.4}
 
 
@@ -136,55 +135,6 @@ def test_a_group_needs_one_robot_and_arena(robot, world_spec):
             w.close()
 
 
-@pytest.mark.parametrize("num_robots, fraction, earlier, max_layouts, expected_counts", [
-    (128, 0.0, ["T1", "T2"], 4, []),             # off
-    (128, 0.25, [], 4, []),                      # nothing earlier (round 1, or kind=single)
-    (128, 0.25, ["T1"], 4, [32]),                # one earlier layout takes the whole share
-    (128, 0.25, ["T1", "T2", "T3"], 4, [11, 11, 10]),
-    (128, 0.25, [f"T{i}" for i in range(1, 12)], 4, [8, 8, 8, 8]),
-    (8, 0.25, ["T1", "T2", "T3"], 4, [1, 1]),    # 2 robots: 2 layouts at most
-    (4, 0.9, ["T1", "T2"], 4, [2, 1]),           # the current layout keeps a robot
-    (1, 0.5, ["T1"], 4, []),                     # a single robot stays in the current layout
-    (128, 0.25, ["T1", "T2", "T1"], 4, [11, 11, 10]),  # a fixed list may repeat a layout
-])
-def test_revisit_plan(num_robots, fraction, earlier, max_layouts, expected_counts):
-    plan = revisit_plan(num_robots, fraction, earlier, max_layouts, seed=7)
-    assert [count for _, count in plan] == expected_counts
-    picked = [i for i, _ in plan]
-    assert picked == sorted(set(picked)) and all(0 <= i < len(earlier) for i in picked)  # run order, no repeats
-
-
-def test_revisit_plan_is_seeded_and_draws_every_layout_over_rounds():
-    earlier = [f"T{i}" for i in range(1, 12)]
-    assert revisit_plan(128, 0.25, earlier, 4, seed=3) == revisit_plan(128, 0.25, earlier, 4, seed=3)
-    assert revisit_plan(128, 0.25, earlier, 4, seed=3) != revisit_plan(128, 0.25, earlier, 4, seed=4)
-    drawn = {i for seed in range(40) for i, _ in revisit_plan(128, 0.25, earlier, 4, seed=seed)}
-    assert drawn == set(range(len(earlier)))
-    # pinned: the draw must not change between Python versions or releases (resume relies on it)
-    assert revisit_plan(128, 0.25, earlier, 4, seed=12345) == PINNED_PLAN
-
-
-def test_revisit_plan_refuses_max_layouts_below_one():
-    with pytest.raises(ValueError, match="max_layouts"):
-        revisit_plan(128, 0.25, ["T1"], 0, seed=0)
-
-
-PARENTS = [None, "V1", "V1", "V2", "V6", "V1"]  # T1 (no parent), T2, T3 from V1, T4 from V2, ...
-
-
-@pytest.mark.parametrize("action, failed, expected", [
-    ("retrain", "V1", [1, 2, 5]),   # every layout made from V1, in run order
-    ("retrain", "V2", [3]),
-    ("retrain", "V3", []),          # V3 passed when first reached: it made no layout
-    ("new_env", "V1", []),          # only a retrain targets: new_env trains in the new layout
-    ("advance", "V1", []),
-    ("done", None, []),
-    (None, None, []),               # round 1: no decision yet
-])
-def test_retrain_targets(action, failed, expected):
-    assert retrain_targets(action, failed, PARENTS) == expected
-
-
 @pytest.mark.parametrize("robots, fraction, layouts, expected", [
     (128, 0.25, 2, [16, 16]),
     (128, 0.25, 3, [11, 11, 10]),   # 32 robots, the first layouts get the remainder
@@ -193,15 +143,10 @@ def test_retrain_targets(action, failed, expected):
     (128, 0.25, 0, []),             # nothing listed
 ])
 def test_extra_robots_split_the_share_evenly(robots, fraction, layouts, expected):
-    from fbcl.curriculum.revisit import extra_robots
-
     assert extra_robots(robots, fraction, layouts) == expected
 
 
 @pytest.mark.parametrize("robots, fraction, layouts", [(8, 0.05, 2), (4, 0.9, 1), (2, 0.75, 1)])
 def test_extra_robots_refuse_an_empty_share(robots, fraction, layouts):
-    from fbcl.curriculum.revisit import extra_robots
-    from fbcl.errors import ConfigError
-
     with pytest.raises(ConfigError, match="curriculum.extra_fraction"):
         extra_robots(robots, fraction, layouts)

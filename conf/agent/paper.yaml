@@ -10,14 +10,11 @@ replay_size: 1000000
 target_update_interval: 1000  # C
 eps_final: 0.1
 double_dqn: false           # Eq. (3) is the plain DQN target
-# The paper's learner is the plain one-step DQN with hard target copies; pinned here so the CPU
-# profile's choices (conf/agent/dqn.yaml) do not leak into it.
-dueling: false
+# The paper's learner is the plain one-step DQN; pinned here so the CPU profile's choices
+# (conf/agent/dqn.yaml) do not leak into it.
 n_step: 1
 advantage_learning: 0.0     # Eq. (3): no action-gap term
 ema_decay: 0.0
-target_update: hard
 num_robots: 32
 frames_per_batch: 128
 updates_per_batch: 32
-turn_hysteresis: 0.0        # the paper's greedy policy: a plain argmax

@@ -3,4 +3,3 @@ kind: checkpoint
 name: null                    # label in results; default the loaded policy's name
 path: null                    # required: checkpoint file or MLflow artifact URI runs:/RUN_ID/PATH
 device: null                  # torch device; default the top-level `device`
-turn_hysteresis: null         # Q units: null = the checkpoint's agent.turn_hysteresis, 0 = plain argmax

@@ -9,7 +9,6 @@ last ``frames`` states oldest first, ``[s_{t-2}, s_{t-1}, s_t]``, exactly as Tor
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
@@ -19,9 +18,9 @@ from omegaconf.errors import OmegaConfBaseException
 
 from fbcl.config.policy import POLICY_KINDS, ApfConfig, PolicyConfig
 from fbcl.errors import ConfigError
-from fbcl.world.robot import RobotSpec
+from fbcl.world.robot import STACK_FRAMES, RobotSpec
 
-DEFAULT_FRAMES = 3  # states per stack (the paper stacks three consecutive states)
+DEFAULT_FRAMES = STACK_FRAMES  # states per stack (the paper stacks three consecutive states)
 
 
 @runtime_checkable
@@ -29,11 +28,7 @@ class Policy(Protocol):
     """``act`` maps (n, frames * obs_dim) float32 stacks to (n,) int64 action indices, in the
     order of ``RobotSpec.action_names`` (FF, SF, TR, TL, OR, OL). Greedy or not is the policy's
     business: a validation policy wrapping a DQN acts greedily. A policy may declare ``frames``
-    (states per stack it expects); runners default to 3.
-
-    A policy that remembers each robot's past (``stateful = True``, e.g. a greedy DQN with
-    ``agent.turn_hysteresis``) gets ``reset(num_robots)`` before the episodes start and
-    ``act(observation_stack, robots)``, where ``robots`` are the rows' robot indices."""
+    (states per stack it expects); runners default to STACK_FRAMES (3)."""
 
     name: str
 
@@ -74,43 +69,6 @@ class FrameStack:
         """(n, frames * obs_dim) float32, oldest state first."""
         sub = self._buf[idx]
         return sub.reshape(sub.shape[0], self.frames * self.obs_dim)
-
-
-class TurnHysteresis:
-    """Greedy action choice that does not reverse a turn on a near tie (``agent.turn_hysteresis``).
-
-    ``margin`` is in Q units; ``turn_direction`` is ``RobotSpec.turn_direction`` (+1 left, -1
-    right, 0 straight, per action). A robot whose previous action turned one way keeps it while
-    its Q is within ``margin`` of the best action's, if the best one turns the other way; otherwise
-    the best action. Why: with Q(TR) and Q(TL) a few hundredths apart in front of an obstacle, a
-    plain argmax swings TL, TR, TL... and the episode ends immobile.
-    """
-
-    def __init__(self, margin: float, turn_direction: np.ndarray) -> None:
-        if not np.isfinite(margin) or margin < 0:
-            raise ValueError(f"TurnHysteresis: margin {margin!r} must be a finite number >= 0 (Q units)")
-        self.margin = float(margin)
-        self.turn_direction = np.asarray(turn_direction, dtype=np.int64)
-        self.previous = np.zeros(0, dtype=np.int64)
-
-    def reset(self, num_robots: int) -> None:
-        self.previous = np.full(int(num_robots), -1, dtype=np.int64)  # -1: no action yet
-
-    def choose(self, q: np.ndarray, robots: np.ndarray) -> np.ndarray:
-        """(n,) actions for the (n, n_actions) Q values of ``robots``; remembers them."""
-        best = q.argmax(axis=1)
-        if len(robots) and int(np.max(robots)) >= len(self.previous):
-            raise RuntimeError(f"TurnHysteresis: robot {int(np.max(robots))} but reset() was for "
-                               f"{len(self.previous)} robots; call reset(num_robots) before the episodes")
-        prev = self.previous[robots]
-        started = prev >= 0
-        prev_safe = np.where(started, prev, 0)
-        q_prev = q[np.arange(len(best)), prev_safe]
-        reverses = self.turn_direction[prev_safe] * self.turn_direction[best] < 0
-        keep = started & reverses & (q_prev >= q.max(axis=1) - self.margin)
-        actions = np.where(keep, prev_safe, best).astype(np.int64)
-        self.previous[robots] = actions
-        return actions
 
 
 class RandomPolicy:
@@ -166,13 +124,6 @@ def check_policy_config(pcfg: PolicyConfig) -> None:
         if "://" not in pcfg.path and ":/" not in pcfg.path and not Path(pcfg.path).is_file():
             raise ConfigError(f"policy.path: {pcfg.path!r} is not a file (give a checkpoint file or "
                               f"an MLflow artifact URI runs:/RUN_ID/PATH)")
-    if pcfg.turn_hysteresis is not None:
-        if pcfg.kind != "checkpoint":
-            raise ConfigError(f"policy.turn_hysteresis: {pcfg.turn_hysteresis!r} is only for policy=checkpoint "
-                              f"(kind is {pcfg.kind!r}); leave it null")
-        if not math.isfinite(pcfg.turn_hysteresis) or pcfg.turn_hysteresis < 0:
-            raise ConfigError(f"policy.turn_hysteresis: {pcfg.turn_hysteresis!r} must be a number >= 0 "
-                              f"(Q units; 0 = plain argmax), or null for the checkpoint's own")
     if pcfg.kind == "apf":
         from fbcl.agents.apf import check_apf_config
 
@@ -192,14 +143,11 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
     elif pcfg.kind == "random":
         policy = RandomPolicy(robot.n_actions, seed=cfg.seed if pcfg.seed is None else pcfg.seed)
     else:  # checkpoint: torch is imported only here
-        try:
-            from fbcl.agents.checkpoint import load_greedy_policy
-        except ImportError as exc:
-            raise ConfigError(f"policy.kind: 'checkpoint' needs fbcl.agents.checkpoint, which cannot "
-                              f"be imported: {exc}") from None
-        device = pcfg.device or str(cfg.get("device") or "cpu")
-        policy = load_greedy_policy(pcfg.path, device=device, cfg=cfg,  # cfg: tracking URI for runs:/
-                                    turn_hysteresis=pcfg.turn_hysteresis, turn_direction=robot.turn_direction)
+        from fbcl.agents.dqn.checkpoint import load_greedy_policy
+
+        device = pcfg.device or str(cfg.device)
+        policy = load_greedy_policy(pcfg.path, robot.stack_dim, robot.n_actions, device=device,
+                                    cfg=cfg)  # cfg: the tracking URI for runs:/
     if pcfg.name:
         policy.name = pcfg.name
     if not isinstance(policy, Policy):

@@ -9,10 +9,27 @@ import torch
 from omegaconf import DictConfig
 
 from fbcl.commands.common import format_table, output_path, show, write_json
+from fbcl.commands.overrides import Reads
 from fbcl.errors import ConfigError
 
 SUMMARY = "speed benchmarks (figures, not pass/fail)"
 VERBS = {"env": "random-action robot-steps/s for bench.robots, vs. the rays+collision floor"}
+OUT = (".json",)
+
+
+def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
+    """What ``fbcl bench env`` reads: bench.*, the robot and the world (its layout is bench.obstacles)."""
+    return Reads(frozenset({"bench", "robot", "world"}), {
+        "obstacles": "{job} benchmarks the layout bench.obstacles and never reads obstacles; set "
+                     "bench.obstacles={ref}",
+        "policy": "{job} drives random actions and never reads policy; use fbcl rollout or fbcl validate",
+        "rollout": "{job} plays episodes from the environment's own starts and never reads rollout; use fbcl rollout",
+        "agent": "{job} times the environment only and never reads agent (fbcl train's DQN); use fbcl train",
+        "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
+        "validation": "{job} never validates and never reads validation; use fbcl validate",
+        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+        "resume": "{job} records no MLflow run and never reads resume; drop it",
+    })
 
 
 def machine() -> dict[str, Any]:
@@ -24,7 +41,7 @@ def machine() -> dict[str, Any]:
 
 
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
-    out = output_path(cfg, (".json",))
+    out = output_path(cfg, OUT)
     if verb != "env":
         raise ConfigError(f"bench: unknown verb {verb!r}; allowed: {list(VERBS)}")
     robots = [int(n) for n in cfg.bench.robots]

@@ -6,8 +6,9 @@ import json
 import logging
 import math
 import sys
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from omegaconf import DictConfig
 
@@ -28,14 +29,42 @@ def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 
     return World(robot, world, layout, num_robots, seed=cfg.seed if seed is None else seed)
 
 
-def output_path(cfg: DictConfig, suffixes: Sequence[str]) -> Path | None:
-    """``out=PATH`` checked against the allowed suffixes before any work is done."""
-    if cfg.get("out") in (None, ""):
+def output_path(cfg: DictConfig, suffixes: Sequence[str] = (), *, what: str = "", directory: str = "",
+                required: str = "") -> Path | None:
+    """``out=PATH``, the one place it is read, checked before any work is done; None when unset.
+
+    A file ending in one of ``suffixes`` (any case; ``what`` says what it holds). With
+    ``directory`` (what a directory gets), also a directory: a trailing slash or an existing
+    directory, or, when no file suffix is allowed, any path without a suffix that is not a file;
+    tell the two apart with :func:`is_directory`. ``required``: an example ``out`` value, and
+    leaving ``out`` unset is an error.
+    """
+    if cfg.out in (None, ""):
+        if required:
+            raise ConfigError(f"out: give the {what or 'directory'} to write, e.g. out={required}")
         return None
-    path = Path(str(cfg.out))
-    if path.suffix.lower() not in suffixes:
-        raise ConfigError(f"out: {str(path)!r} must end in one of {list(suffixes)}")
-    return path
+    text = str(cfg.out)
+    path = Path(text)
+    suffix = path.suffix.lower()
+    slash = text.endswith(("/", "\\"))
+    if directory and (slash or path.is_dir() or (not suffixes and not suffix and not path.is_file())):
+        if suffix in suffixes:
+            raise ConfigError(f"out: {text!r} is a directory named like a {suffix} file; rename it")
+        return path
+    if suffix in suffixes and not slash:
+        return path
+    what_text = f" ({what})" if what else ""
+    if directory and suffixes:
+        raise ConfigError(f"out: {text!r} must end in {' or '.join(suffixes)}{what_text} or / (a directory "
+                          f"for {directory})")
+    if directory:
+        raise ConfigError(f"out: {text!r} must be a directory ({directory}), not a file")
+    raise ConfigError(f"out: {text!r} must end in one of {list(suffixes)}{what_text}")
+
+
+def is_directory(path: Path, suffixes: Sequence[str]) -> bool:
+    """Whether an :func:`output_path` result names a directory rather than a file."""
+    return path.suffix.lower() not in suffixes
 
 
 def write_json(path: Path, payload: Any) -> Path:

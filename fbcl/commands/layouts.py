@@ -21,9 +21,12 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.commands.common import format_table, show
+from fbcl.commands.common import format_table, output_path, show
+from fbcl.commands.overrides import Reads, Why
+from fbcl.config.validation import suite_envs
 from fbcl.errors import ConfigError
-from fbcl.layouts.checks import layout_violations, min_pair_gap, point_distances, reachable_mask
+from fbcl.layouts.checks import layout_violations, reachable_mask
+from fbcl.layouts.geometry import min_pair_gap, point_distances
 from fbcl.layouts.model import Layout, LayoutError
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
 
@@ -40,30 +43,70 @@ TRAINING = ("t1", "t2", "t3", "t4")  # the paper's training layouts (Fig. 3)
 log = logging.getLogger(__name__)
 
 
+# ------------------------------------------------------------------------------------ what is read
+STARTS = ("validation.starts", "validation.max_starts", "validation.seed")  # the start protocol
+ARENA = ("world", "robot")  # fbcl.layouts.resolve.arena_params: size, goal, robot radius
+
+
+def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
+    """What ``fbcl layouts <verb>`` reads; ``check`` reads ``obstacles.file`` only (without it, every
+    layout in conf/obstacles/ and the suite's layout files)."""
+    one = "{job} works on the one layout obstacles=NAME (or obstacles.file=PATH)"
+    why: dict[str, Why] = {
+        "agent": "{job} never trains and never reads agent (fbcl train's DQN); use fbcl train",
+        "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
+        "policy": "{job} drives no robot and never reads policy; use fbcl rollout or fbcl validate",
+        "rollout": "{job} drives no robot and never reads rollout; use fbcl rollout",
+        "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+        "resume": "{job} records no MLflow run and never reads resume; drop it",
+        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+        "validation": f"{one} and never reads {{key}}",
+        "validation.starts": f"{one} and draws no validation starts, so never reads {{key}}; use fbcl layouts show",
+    }
+    if verb == "list":
+        keys = {"validation.envs"}  # the suite column
+        del why["validation.starts"]
+        why.update({
+            "obstacles": "{job} lists every layout in conf/obstacles/ and never reads obstacles; see one "
+                         "with fbcl layouts export obstacles=NAME",
+            "validation": "{job} marks the suite's layouts (validation.envs) and never reads {key}",
+            "world": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
+            "robot": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
+        })
+    elif verb == "check" and cfg.obstacles.file:
+        keys = {"obstacles.file", *ARENA, *STARTS}
+        why.update({
+            "obstacles": "{job} with obstacles.file checks that file only and never reads {key}; drop it",
+            "validation": "{job} with obstacles.file checks that file (with the start protocol "
+                          "validation.starts) and never reads {key}; drop obstacles.file to check the suite",
+        })
+    elif verb == "check":
+        keys = {"validation", *ARENA}
+        why.update({
+            "obstacles": "{job} without obstacles.file checks every layout in conf/obstacles/ and the suite's "
+                         "files and never reads obstacles; check one file with obstacles.file=PATH "
+                         "(conf/obstacles/NAME.yaml for a named one)",
+        })
+    elif verb == "export":
+        keys = {"obstacles", *ARENA}
+    elif verb == "show":
+        keys = {"obstacles", *ARENA, *STARTS}
+        why["validation"] = "{job} draws the start protocol (validation.starts) and never reads {key}"
+    elif verb == "mutate":
+        keys = {"obstacles", "mutation", *ARENA}
+    elif verb == "gallery":
+        keys = {"validation.envs", "validation.name", *ARENA, *STARTS}
+        why.update({
+            "obstacles": "{job} draws T1-T4 and the suite (validation.envs) and never reads obstacles; "
+                         "picture one layout with fbcl layouts show obstacles=NAME out=FILE.png",
+            "validation": "{job} draws the suite (validation.envs) with its starts and never reads {key}",
+        })
+    else:  # an unknown verb: run() names it
+        keys = {"obstacles", "validation", "mutation", *ARENA}
+    return Reads(frozenset(keys), why)
+
+
 # --------------------------------------------------------------------------------------- helpers
-def _out(cfg: DictConfig, suffixes: tuple[str, ...], required: bool, what: str) -> Path | None:
-    raw = cfg.get("out")
-    if raw in (None, ""):
-        if required:
-            raise ConfigError(f"out: give the {what} to write, e.g. out=layout{suffixes[0]}")
-        return None
-    path = Path(str(raw))
-    if path.suffix.lower() not in suffixes:
-        raise ConfigError(f"out: {str(path)!r} must end in one of {list(suffixes)} ({what})")
-    return path
-
-
-def _out_dir(cfg: DictConfig) -> Path:
-    raw = cfg.get("out")
-    if raw in (None, ""):
-        raise ConfigError("out: give the directory for the gallery's PNGs, e.g. out=docs/img/layouts")
-    path = Path(str(raw))
-    if path.suffix or path.is_file():
-        raise ConfigError(f"out: {str(path)!r} must be a directory (the gallery writes one PNG per "
-                          f"layout plus training.png and validation.png), not a file")
-    return path
-
-
 def _kind(layout: Layout) -> str:
     src = layout.source or {}
     gen = src.get("generator") if isinstance(src, dict) else None
@@ -109,7 +152,7 @@ def _list(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.suite import available_layouts
 
     rows, records = [], []
-    suite = [str(e).upper() for e in (cfg.validation.envs or [])]
+    suite = [str(e).upper() for e in cfg.validation.envs]
     for name, path in available_layouts().items():
         try:
             layout = layout_from_config(_read(path), check=False)
@@ -166,17 +209,18 @@ def _check_one(cfg: DictConfig, label: str, load) -> dict[str, Any]:
 
 
 def _check(cfg: DictConfig) -> dict[str, Any]:
-    from fbcl.layouts.suite import available_layouts, is_path_ref
+    from fbcl.layouts.model import is_layout_file
+    from fbcl.layouts.suite import available_layouts
 
     targets = []
-    if cfg.obstacles.get("file"):
+    if cfg.obstacles.file:
         path = str(cfg.obstacles.file)
         targets.append((path, lambda: load_layout_file(path)))
     else:
         for name, path in available_layouts().items():
             targets.append((name, lambda p=path: layout_from_config(_read(p), check=False)))
-        for ref in cfg.validation.envs or []:  # a user's suite may list layout files too
-            if is_path_ref(str(ref)):
+        for ref in cfg.validation.envs:  # a user's suite may list layout files too
+            if is_layout_file(ref):
                 targets.append((str(ref), lambda r=str(ref): load_layout_file(r)))
     records = [_check_one(cfg, label, load) for label, load in targets]
     rows = [(r["name"], r.get("obstacles"), r.get("min_gap"), r.get("measured_gap"), r.get("goal_clearance"),
@@ -196,7 +240,7 @@ def _check(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _export(cfg: DictConfig) -> dict[str, Any]:
-    out = _out(cfg, (".yaml", ".yml"), required=False, what="layout file")
+    out = output_path(cfg, (".yaml", ".yml"), what="layout file")
     layout = _layout(cfg)
     if out is not None:
         layout.save(out)
@@ -211,7 +255,7 @@ def _export(cfg: DictConfig) -> dict[str, Any]:
 def _show(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.render import render_layout_png
 
-    out = _out(cfg, (".png",), required=True, what="picture")
+    out = output_path(cfg, (".png",), what="picture", required="layout.png")
     layout = _layout(cfg)
     arena = arena_params(cfg)
     starts, moved = _suite_starts(cfg, layout)
@@ -226,7 +270,7 @@ def _mutate(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.mutate import mutate_layout
     from fbcl.layouts.render import render_layout_png
 
-    out = _out(cfg, (".yaml", ".yml"), required=False, what="layout file")
+    out = output_path(cfg, (".yaml", ".yml"), what="layout file")
     parent = _layout(cfg)
     arena = arena_params(cfg)
     seed = int(cfg.seed)
@@ -252,7 +296,9 @@ def _gallery(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.render import render_gallery, render_layout_png
     from fbcl.layouts.suite import load_suite, resolve_layout_ref
 
-    out = _out_dir(cfg)
+    out = output_path(cfg, what="directory of PNGs", required="docs/img/layouts",
+                      directory="the gallery writes one PNG per layout plus training.png and validation.png")
+    suite_envs(cfg.validation)
     arena = arena_params(cfg)
     draw = {"size": arena["size"], "goal": arena["goal"], "goal_radius": arena["goal_radius"]}
     training = [resolve_layout_ref(n, **arena) for n in TRAINING]

@@ -24,13 +24,41 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from fbcl.commands.common import format_table, make_world, output_path, show, write_json
-from fbcl.world.robot import specs_from_config
+from fbcl.commands.overrides import Reads, Why, policy_reads
 from fbcl.errors import ConfigError
 from fbcl.world.arena import World
-from fbcl.world.robot import OUTCOMES, RobotSpec
+from fbcl.world.robot import OUTCOMES, RobotSpec, specs_from_config
 
 SUMMARY = "drive robots by scripted actions (rollout.actions) or a policy (policy=apf|checkpoint); JSON or PNG out"
 log = logging.getLogger(__name__)
+
+
+OUT = (".json", ".png")
+
+
+def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
+    """What ``fbcl rollout`` reads: the layout, robot and world, ``rollout.start``, and either the
+    scripted ``rollout.actions`` or (when they are null) the policy and ``rollout.max_steps``."""
+    keys: set[str] = {"obstacles", "robot", "world", "rollout.start", "rollout.actions"}
+    why: dict[str, Why] = {}
+    if cfg.rollout.actions is not None:
+        scripted = ("{job} with rollout.actions plays those actions and never reads {key}; drop "
+                    "rollout.actions (or set rollout.actions=null) to drive the robots by the policy")
+        why.update({"policy": scripted, "rollout.max_steps": scripted})
+    else:
+        policy_keys, why = policy_reads(str(cfg.policy.kind))
+        keys |= policy_keys | {"rollout.max_steps"}
+    why.update({
+        "validation": "{job} starts from rollout.start in obstacles and never reads validation; set "
+                      "'rollout.start=[x,y,heading]' and obstacles=NAME, or play the suite with fbcl validate",
+        "agent": "{job} never trains and never reads agent (fbcl train's DQN); roll out a trained network with "
+                 "policy=checkpoint policy.path=PATH",
+        "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
+        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+        "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+        "resume": "{job} records no MLflow run and never reads resume; drop it",
+    })
+    return Reads(frozenset(keys), why)
 
 
 def _starts(cfg: DictConfig) -> np.ndarray:
@@ -54,10 +82,6 @@ def _step_record(world, i: int, reward: float, done: bool, outcome: int) -> dict
     return {"x": float(world.x[i]), "y": float(world.y[i]), "heading": float(world.heading[i]),
             "sensors": [float(v) for v in world.sensors[i]], "reward": float(reward),
             "done": bool(done), "reason": None if outcome == 0 else OUTCOMES[outcome]}
-
-
-def _outputs(cfg: DictConfig) -> Path | None:
-    return output_path(cfg, (".json", ".png"))
 
 
 def _scripted(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
@@ -124,10 +148,10 @@ def _figure(path: Path, world: World, starts: np.ndarray, trajectories: list[lis
 
 
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
-    out = _outputs(cfg)
+    out = output_path(cfg, OUT)
     robot = RobotSpec.from_config(cfg.robot)
     scripted = cfg.rollout.actions is not None
-    if not scripted and cfg.get("policy") is None:
+    if not scripted and cfg.policy is None:
         raise ConfigError("rollout.actions: give the scripted actions, e.g. 'rollout.actions=[FF,FF,TL]' "
                           f"(allowed: {list(robot.action_names)}), or drive by a policy (policy=apf)")
     starts = _starts(cfg)

@@ -20,8 +20,9 @@ from typing import Any
 from omegaconf import DictConfig
 
 from fbcl.agents.policy import Policy, check_policy_config, policy_config, policy_from_config
-from fbcl.commands.common import format_table, show, write_json
-from fbcl.errors import ConfigError
+from fbcl.commands.common import format_table, is_directory, output_path, show, write_json
+from fbcl.commands.overrides import Reads, policy_reads
+from fbcl.config.validation import suite_envs
 from fbcl.evaluation.figures import write_figures
 from fbcl.evaluation.results import SuiteResult
 from fbcl.evaluation.runner import evaluate_suite, validation_max_steps
@@ -33,19 +34,36 @@ log = logging.getLogger(__name__)
 RESULT_FILE = "validation.json"  # the results' name inside an out=DIR/
 
 
+def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
+    """What ``fbcl validate`` reads: the policy (its kind's keys), the suite, the robot and world."""
+    keys, why = policy_reads(str(cfg.policy.kind))
+    keys |= {"validation", "robot", "world", "resume"}
+    why.update({
+        "obstacles": "{job} plays the suite in validation.envs and never reads obstacles; set "
+                     "'validation.envs=[{ref}]' (or add it to the list)",
+        "agent": "{job} plays a policy and never reads agent (fbcl train's DQN; a checkpoint holds its own); "
+                 "for a trained network use policy=checkpoint policy.path=PATH",
+        "curriculum": "{job} scores one policy and never reads curriculum (fbcl train's); the pass "
+                      "threshold is validation.p_success",
+        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+        "rollout": "{job} plays from the suite's start protocol (validation.starts, validation.max_starts) "
+                   "and never reads rollout; for chosen starts use fbcl rollout",
+        "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+    })
+    return Reads(frozenset(keys), why)
+
+
+OUT = (".json",)
+
+
 def output_target(cfg: DictConfig) -> tuple[Path | None, Path | None]:
     """(JSON file, figure directory) named by ``out``, checked before any work is done."""
-    raw = cfg.get("out")
-    if raw in (None, ""):
+    path = output_path(cfg, OUT, what="results", directory="results, failure maps and trajectories")
+    if path is None:
         return None, None
-    text = str(raw)
-    path = Path(text)
-    if text.endswith(("/", "\\")) or path.is_dir():
+    if is_directory(path, OUT):
         return path / RESULT_FILE, path
-    if path.suffix.lower() == ".json":
-        return path, None
-    raise ConfigError(f"out: {text!r} must end in .json (results) or / (a directory for results, "
-                      f"failure maps and trajectories)")
+    return path, None
 
 
 def prepare(cfg: DictConfig) -> None:
@@ -53,9 +71,7 @@ def prepare(cfg: DictConfig) -> None:
     output_target(cfg)
     check_policy_config(policy_config(cfg))
     validation_max_steps(cfg)
-    if not cfg.validation.envs:
-        raise ConfigError("validation.envs: the suite is empty; give layout names or files, e.g. "
-                          "'validation.envs=[v1,v2]'")
+    suite_envs(cfg.validation)
 
 
 def run_validation(cfg: DictConfig, policy: Policy | None = None) -> SuiteResult:
@@ -89,7 +105,7 @@ def table(result: SuiteResult) -> str:
 
 def collision_table(result: SuiteResult) -> str | None:
     """Per layout with collisions: what was hit, where on the body, the last action; None if none."""
-    from fbcl.world.geometry import CONTACT_KINDS
+    from fbcl.layouts.geometry import CONTACT_KINDS
 
     rows = []
     for r in result.layouts:

@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePath
 from typing import Any, Iterable, Optional
 
+from fbcl.config.obstacles import is_layout_file
+from fbcl.config.validation import nonempty_suite
 from fbcl.errors import ConfigError
 
 KINDS = ("feedback", "fixed", "single")
@@ -49,42 +51,22 @@ class CurriculumConfig:
     # advance on feedback (when a validation layout never passed before fails).
     rounds_per_layout: Optional[int] = None
     # Whether ε-greedy exploration restarts from ε_init on a new training layout (new_env/advance).
-    # True pending measurement (issue 5 asks for the default to be chosen by measurement).
     restart_exploration: bool = False
     # Which network the final pass scores (and model/final.pt holds) when a budget ends the run:
     # "best" = the round's network that got furthest through the ordered validation (most layouts
     # passed in order, then the highest success on the first failed one); "last" = the last one.
     # A run that ends "done" scores its last network either way (it is the furthest).
     final_network: str = "best"
-    # Revisiting earlier layouts against forgetting: this fraction of the training robots (of
-    # agent.num_robots) plays earlier training layouts of the run instead of the current one, split
-    # evenly over at most ``revisit_layouts`` of them, drawn at random each round from the run seed;
-    # 0 = every robot in the current layout (Algorithm 1 as the paper has it). In [0, 1).
-    revisit_fraction: float = 0.0
-    revisit_layouts: int = 4  # earlier training layouts per round at most (an integer >= 1)
-    # Targeted retrain (feedback): in the round after a retrain decision (V_i passed before and
-    # failed again), this fraction of agent.num_robots trains in the layouts made from V_i instead
-    # of the current one, split over at most ``revisit_layouts`` of them; it replaces
-    # revisit_fraction's random draw for that round. No such layout (V_i passed when first
-    # reached) = every robot in the current layout (or revisit_fraction's draw, when set). 0 = off.
-    # In [0, 1).
-    retrain_children_fraction: float = 0.0
-    # Extra training layouts (not in the paper; off by default): every round, this fraction of
-    # agent.num_robots trains in ``extra_layouts`` (split evenly, in order) beside the curriculum's
-    # layout, whatever the curriculum decides. They are conf/obstacles/ names or layout files and
-    # may not be validation layouts. The curriculum's own layout keeps the rest of the robots, of
-    # which revisit_fraction / retrain_children_fraction take their shares. 0 = off. In [0, 1).
+    # Extra training layouts (not in the paper; off by default, conf/experiment/ablation/extra_layouts.yaml):
+    # every round, this fraction of agent.num_robots trains in ``extra_layouts`` (split evenly, in
+    # order) beside the curriculum's layout, whatever the curriculum decides. They are
+    # conf/obstacles/ names or layout files and may not be validation layouts. The curriculum's own
+    # layout keeps the rest of the robots. 0 = off. In [0, 1).
     extra_layouts: list[str] = field(default_factory=list)
     extra_fraction: float = 0.0
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(CurriculumConfig))
-
-
-def is_layout_path(ref: str) -> bool:
-    """A layout reference is a file path when it contains "/" or ends in .yaml/.yml."""
-    ref = str(ref)
-    return "/" in ref or ref.lower().endswith((".yaml", ".yml"))
 
 
 def canonical_layout_name(ref: str) -> str:
@@ -94,7 +76,7 @@ def canonical_layout_name(ref: str) -> str:
     declared names instead.
     """
     ref = str(ref).strip()
-    if is_layout_path(ref):
+    if is_layout_file(ref):
         ref = PurePath(ref).stem
     return ref.upper()
 
@@ -183,16 +165,6 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")
     if cfg.final_network not in FINAL_NETWORKS:
         raise ConfigError(f"curriculum.final_network: {cfg.final_network!r}; allowed: {list(FINAL_NETWORKS)}")
-    if not _is_number(cfg.revisit_fraction) or not 0.0 <= float(cfg.revisit_fraction) < 1.0:
-        raise ConfigError(f"curriculum.revisit_fraction: {cfg.revisit_fraction!r} must be in [0, 1) "
-                          f"(the fraction of training robots in earlier layouts; 0 = off)")
-    if not _is_number(cfg.retrain_children_fraction) or not 0.0 <= float(cfg.retrain_children_fraction) < 1.0:
-        raise ConfigError(f"curriculum.retrain_children_fraction: {cfg.retrain_children_fraction!r} must be "
-                          f"in [0, 1) (the fraction of training robots in the failed layout's children "
-                          f"after a retrain; 0 = off)")
-    if not _is_int(cfg.revisit_layouts) or cfg.revisit_layouts < 1:
-        raise ConfigError(f"curriculum.revisit_layouts: {cfg.revisit_layouts!r} must be an integer >= 1 "
-                          f"(earlier training layouts revisited per round at most)")
     if not _is_number(cfg.extra_fraction) or not 0.0 <= float(cfg.extra_fraction) < 1.0:
         raise ConfigError(f"curriculum.extra_fraction: {cfg.extra_fraction!r} must be in [0, 1) "
                           f"(the fraction of training robots in curriculum.extra_layouts; 0 = off)")
@@ -216,9 +188,7 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     if validation_env_names is not None and not isinstance(validation_env_names, (str, bytes, Sequence)):
         validation_env_names = list(validation_env_names)  # a generator or set view
     names = _str_list(validation_env_names, "validation.envs")
-    if not names:
-        raise ConfigError("validation.envs: the validation suite is empty; the curriculum needs at "
-                          "least one validation layout, e.g. validation=paper")
+    nonempty_suite(names)
     canon = [canonical_layout_name(n) for n in names]
     dupes = sorted({c for c in canon if canon.count(c) > 1})
     if dupes:
@@ -240,7 +210,7 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
             refs = [(f"curriculum.layouts[{i}]", ref) for i, ref in enumerate(cfg.layouts)]
         refs += [(f"curriculum.extra_layouts[{i}]", ref) for i, ref in enumerate(extra)]
         for key, ref in refs:
-            on_disk = is_layout_path(ref) and Path(ref).is_file()
+            on_disk = is_layout_file(ref) and Path(ref).is_file()
             if ref not in known and ref.lower() not in known_lower and not on_disk:
                 raise ConfigError(f"{key}: layout {ref!r} does not exist; known layouts: {sorted(known)}")
     return cfg

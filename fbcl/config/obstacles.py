@@ -6,6 +6,17 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 
+def is_layout_file(ref: str) -> bool:
+    """Whether a layout reference names a layout file rather than a conf/obstacles/ layout.
+
+    A reference (``validation.envs``, ``curriculum.initial``/``layouts``/``extra_layouts``, a
+    generator's ``base``, ...) is a file path when it contains "/" or ends in .yaml/.yml (any case),
+    else a conf/obstacles/ name such as ``v1``. The one place fbcl decides this.
+    """
+    ref = str(ref)
+    return "/" in ref or ref.lower().endswith((".yaml", ".yml"))
+
+
 @dataclass
 class ObstaclesConfig:
     name: str = "???"  # canonical upper-case name, e.g. "T2", "V6"

@@ -42,7 +42,4 @@ class PolicyConfig:
     path: Optional[str] = None  # kind=checkpoint: a checkpoint file or runs:/RUN_ID/PATH
     device: Optional[str] = None  # kind=checkpoint: torch device; default the top-level `device`
     seed: Optional[int] = None  # kind=random: action seed; default the run `seed`
-    # kind=checkpoint: the greedy policy's turn hysteresis, Q units (agent.turn_hysteresis);
-    # null = the checkpoint's own (what its run validated with), 0 = plain argmax
-    turn_hysteresis: Optional[float] = None
     apf: Optional[ApfConfig] = None  # kind=apf: controller parameters (conf/policy/apf.yaml)

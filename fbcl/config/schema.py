@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import OmegaConf
 
 from fbcl.config.agent import AgentConfig
 from fbcl.config.commands import BenchConfig, RolloutConfig
@@ -40,5 +41,18 @@ class FbclConfig:
     experiment: Any = None  # the chosen conf/experiment preset (its values land at the top level)
 
 
+# The resume hash (fbcl.tracking.params.hash_of) covers the values that differ from this schema's
+# defaults and this version: bump it when a default changes meaning, so that no run made under the
+# old meaning is resumed under the new one.
+SCHEMA_VERSION = 1
+
+
 def register_configs() -> None:
     ConfigStore.instance().store(name="fbcl_schema", node=FbclConfig)
+
+
+def schema_defaults() -> dict[str, Any]:
+    """The typed schema's defaults as a plain resolved container (what a config is hashed against)."""
+    out = OmegaConf.to_container(OmegaConf.structured(FbclConfig), resolve=True)
+    assert isinstance(out, dict)
+    return out

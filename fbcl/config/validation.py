@@ -3,7 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
+from collections.abc import Sequence
+from typing import Any, Optional, TypeVar
+
+from fbcl.errors import ConfigError
+
+T = TypeVar("T")
 
 
 @dataclass
@@ -27,3 +32,16 @@ class ValidationConfig:
     max_steps: Optional[int] = None  # steps per validation episode; default world.max_steps
     starts: StartProtocolConfig = field(default_factory=StartProtocolConfig)
     max_starts: Optional[int] = None  # use only the first N starts (smoke tests); null = all
+
+
+def suite_envs(validation: Any) -> list[str]:
+    """The suite's layout references (``validation.envs``, in order), refused when empty."""
+    return nonempty_suite([str(ref) for ref in validation.envs])
+
+
+def nonempty_suite(envs: Sequence[T]) -> list[T]:
+    """``envs`` (layout references or loaded layouts) as a list; the one empty-suite error."""
+    if not envs:
+        raise ConfigError("validation.envs: the validation suite is empty; give its layouts in order, "
+                          "e.g. 'validation.envs=[v1,v2]', or validation=paper")
+    return list(envs)

@@ -8,10 +8,9 @@ from fbcl.config.curriculum import (KINDS, CurriculumConfig, canonical_layout_na
 from fbcl.curriculum.controller import (ACTIONS, CurriculumController, Decision, LayoutRef,
                                         TrainingLayout, derive_layout_seed, furthest_round, passes,
                                         play_in_order, validation_progress)
-from fbcl.curriculum.revisit import retrain_targets, revisit_plan
 
 __all__ = [
     "ACTIONS", "KINDS", "CurriculumConfig", "CurriculumController", "Decision", "LayoutRef",
     "TrainingLayout", "canonical_layout_name", "derive_layout_seed", "furthest_round", "passes",
-    "play_in_order", "retrain_targets", "revisit_plan", "validate_curriculum_config", "validation_progress",
+    "play_in_order", "validate_curriculum_config", "validation_progress",
 ]

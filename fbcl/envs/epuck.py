@@ -13,9 +13,10 @@ import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
-from torchrl.envs import CatFrames, EnvBase, TransformedEnv
+from torchrl.envs import CatFrames, Compose, EnvBase, RewardSum, TransformedEnv
 
 from fbcl.world.arena import World
+from fbcl.world.robot import STACK_FRAMES
 
 if TYPE_CHECKING:
     from fbcl.world.group import WorldGroup
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 OBSERVATION_KEY = "observation"
 STACK_KEY = "observation_stack"  # the policy's input: three consecutive observations
 OUTCOME_KEY = "outcome"  # int code per robot, see fbcl.world.robot.OUTCOMES (0 = running)
-FRAMES = 3
+EPISODE_REWARD_KEY = "episode_reward"  # RewardSum's running return of each robot's episode
 
 
 class EpuckEnv(EnvBase):
@@ -36,7 +37,7 @@ class EpuckEnv(EnvBase):
         self.world = world
         n = world.num_robots
         robot = world.robot
-        n_obs = 2 + robot.n_sensors
+        n_obs = robot.state_dim
         low = torch.tensor([0.0, -math.pi] + [0.0] * robot.n_sensors)
         high = torch.tensor([world.spec.max_goal_distance, math.pi] + [robot.sensor_range] * robot.n_sensors)
         self.observation_spec = Composite(
@@ -89,11 +90,16 @@ class EpuckEnv(EnvBase):
         super().close(raise_if_closed=raise_if_closed)
 
 
-def stacked_env(world: World | WorldGroup, device: str | torch.device = "cpu") -> TransformedEnv:
-    """The env the policy sees: the base env plus a 3-frame stack ([s_{t-2}, s_{t-1}, s_t], 30 values).
+def stacked_env(world: World | WorldGroup, device: str | torch.device = "cpu",
+                episode_reward: bool = False) -> TransformedEnv:
+    """The env the policy sees: the base env plus a STACK_FRAMES-state stack ([s_{t-2}, s_{t-1}, s_t],
+    30 values for the e-puck) under STACK_KEY; with ``episode_reward`` also each robot's running
+    return under EPISODE_REWARD_KEY (RewardSum), as training logs it.
 
     At a reset the stack is padded with copies of the first observation (CatFrames' "same" padding);
     fbcl.agents.policy.FrameStack does the same for validation, so both feed the network alike.
     """
-    return TransformedEnv(EpuckEnv(world, device=device),
-                          CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]))
+    transforms = [CatFrames(N=STACK_FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])]
+    if episode_reward:
+        transforms.append(RewardSum(in_keys=["reward"], out_keys=[EPISODE_REWARD_KEY]))
+    return TransformedEnv(EpuckEnv(world, device=device), Compose(*transforms))

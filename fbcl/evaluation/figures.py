@@ -1,55 +1,43 @@
 """Validation pictures: a failure map per layout and trajectories like the paper's Fig. 7.
 
-Figures are built with matplotlib's object API (``Figure`` + the Agg canvas), never pyplot, so
+Figures come from :mod:`fbcl.figures` (a plain ``Figure`` with the Agg canvas, never pyplot), so
 library code neither needs a display nor changes the caller's backend.
 """
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from fbcl.evaluation.results import RESULT_OUTCOMES, LayoutResult, SuiteResult
+from fbcl.figures import GREEN, ORANGE, PURPLE, RED, legend_below, new_figure, save_figure
 
-log = logging.getLogger(__name__)
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 # Outcome styles: colour, marker, marker size (points²). Success is drawn small so failures stand out.
 OUTCOME_STYLE = {
-    "success": ("#2ca02c", "o", 10),
-    "collision": ("#d62728", "x", 28),
-    "timeout": ("#ff7f0e", "s", 22),
-    "immobile": ("#9467bd", "^", 24),
+    "success": (GREEN, "o", 10),
+    "collision": (RED, "x", 28),
+    "timeout": (ORANGE, "s", 22),
+    "immobile": (PURPLE, "^", 24),
 }
 # The paper's Fig. 7 shows V5, V8 and V9; these are drawn when a suite has them.
 FIG7_LAYOUTS = ("V5", "V8", "V9")
+DPI = 120  # the PNGs this module writes
 
 
-def _figure(ncols: int = 1, size: float = 5.0) -> tuple[Any, list[Any]]:
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(size * ncols, size + 0.4), layout="constrained")
+def _panels(ncols: int = 1, size: float = 5.0) -> tuple[Figure, list[Any]]:
+    """A figure of ``ncols`` panels side by side, with room for a legend below each."""
+    fig = new_figure((size * ncols, size + 0.4), layout="constrained")
     axes = fig.subplots(1, ncols, squeeze=False)[0]
     return fig, list(axes)
 
 
-def _save(fig: Any, path: str | Path, dpi: int = 120) -> Path:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    FigureCanvasAgg(fig)
-    fig.savefig(path, dpi=dpi)
-    log.info("wrote %s", path)
-    return path
-
-
-def _legend_below(ax: Any) -> None:
-    # Below the arena, so it hides neither starts nor obstacles.
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=5, fontsize=7, frameon=False,
-              handletextpad=0.3, columnspacing=1.0)
+def _save(fig: Figure, path: str | Path) -> Path:
+    return save_figure(fig, path, dpi=DPI)
 
 
 def _draw_layout(ax: Any, result: LayoutResult) -> None:
@@ -71,12 +59,12 @@ def draw_failure_map(ax: Any, result: LayoutResult, show_ends: bool = True) -> N
             ends = np.array([result.trajectories[i][-1] for i in np.flatnonzero(mask)])
             ax.scatter(ends[:, 0], ends[:, 1], c=colour, marker=".", s=12, alpha=0.6, zorder=4)
     ax.set_title(f"{result.name}: success {result.success_rate:.1%} ({counts['success']}/{result.episodes})")
-    _legend_below(ax)
+    legend_below(ax)
 
 
-def failure_map(result: LayoutResult, path: str | Path | None = None) -> Any:
+def failure_map(result: LayoutResult, path: str | Path | None = None) -> Figure:
     """The failure map of one layout as a Figure; written as PNG when ``path`` is given."""
-    fig, (ax,) = _figure(1)
+    fig, (ax,) = _panels(1)
     draw_failure_map(ax, result)
     if path is not None:
         _save(fig, path)
@@ -102,12 +90,12 @@ def draw_trajectories(ax: Any, result: LayoutResult, successful_only: bool = Tru
 
 
 def trajectory_figure(results: Sequence[LayoutResult], path: str | Path | None = None,
-                      successful_only: bool = True) -> Any:
+                      successful_only: bool = True) -> Figure:
     """Layouts side by side with their (successful) trajectories, like the paper's Fig. 7."""
     results = list(results)
     if not results:
         raise ValueError("trajectory_figure: no layouts to draw")
-    fig, axes = _figure(len(results), size=4.5)
+    fig, axes = _panels(len(results), size=4.5)
     for ax, result in zip(axes, results):
         draw_trajectories(ax, result, successful_only=successful_only)
     if path is not None:
@@ -148,14 +136,14 @@ def write_figures(result: SuiteResult | LayoutResult, directory: str | Path,
 def rollout_figure(layout: Any, starts: np.ndarray, paths: Sequence[np.ndarray],
                    reasons: Sequence[str | None], path: str | Path | None = None, *,
                    size: Sequence[float] = (2.0, 2.0), goal: Sequence[float] = (1.0, 1.0),
-                   goal_radius: float = 0.1, title: str | None = None) -> Any:
+                   goal_radius: float = 0.1, title: str | None = None) -> Figure:
     """A few robots' paths over the layout (``fbcl rollout out=FILE.png``): one colour per robot,
     the start with its heading, the end marked by its outcome (a plain dot while still running)."""
     from matplotlib import colormaps
 
     from fbcl.layouts.render import draw_layout
 
-    fig, (ax,) = _figure(1)
+    fig, (ax,) = _panels(1)
     draw_layout(ax, layout, size=size, goal=goal, goal_radius=goal_radius)
     colours = colormaps["tab10"]
     labelled: set[str] = set()
@@ -170,7 +158,7 @@ def rollout_figure(layout: Any, starts: np.ndarray, paths: Sequence[np.ndarray],
                    label=(label or "running") if (label or "running") not in labelled else None)
         labelled.add(label or "running")
     ax.set_title(title or layout.name)
-    _legend_below(ax)
+    legend_below(ax)
     if path is not None:
         _save(fig, path)
     return fig

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -65,6 +66,10 @@ class LayoutResult:
     def rate(self, label: str) -> float:
         return float(self.mask(label).mean()) if self.episodes else math.nan
 
+    def rates(self) -> dict[str, float]:
+        """``{"success_rate": ..., "collision_rate": ..., "timeout_rate": ..., "immobile_rate": ...}``."""
+        return {f"{label}_rate": self.rate(label) for label in RESULT_OUTCOMES}
+
     @property
     def success_rate(self) -> float:
         return self.rate("success")
@@ -83,7 +88,7 @@ class LayoutResult:
         """
         if self.end_poses is None:
             return None
-        from fbcl.world.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
+        from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
 
         hit = self.mask("collision")
         out: dict[str, dict[str, int]] = {"hit": {k: 0 for k in CONTACT_KINDS},
@@ -119,6 +124,26 @@ class LayoutResult:
         if collisions is not None:
             out["collisions"] = collisions
         return out
+
+
+def outcome_metrics(prefix: str, layouts: Iterable[tuple[str, Mapping[str, float]]], *,
+                    mean: bool = False) -> dict[str, float]:
+    """The MLflow metrics of validated layouts, the one place their keys are built.
+
+    ``layouts``: (name, rates) pairs, rates as :meth:`LayoutResult.rates` gives them. Returns
+    ``{prefix}/{NAME}/{outcome}_rate`` for every outcome of RESULT_OUTCOMES, and with ``mean``
+    ``{prefix}/mean_success_rate`` (prefixes: ``val`` per round, ``final``/``last`` for the final
+    pass; docs/tracking.md).
+    """
+    metrics: dict[str, float] = {}
+    successes = []
+    for name, rates in layouts:
+        for label in RESULT_OUTCOMES:
+            metrics[f"{prefix}/{name}/{label}_rate"] = float(rates[f"{label}_rate"])
+        successes.append(float(rates["success_rate"]))
+    if mean:
+        metrics[f"{prefix}/mean_success_rate"] = float(np.mean(successes))
+    return metrics
 
 
 @dataclass

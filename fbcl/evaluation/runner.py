@@ -21,6 +21,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from fbcl.agents.policy import FrameStack, Policy, policy_frames
+from fbcl.config.validation import nonempty_suite
 from fbcl.errors import ConfigError
 from fbcl.evaluation.results import LayoutResult, SuiteResult
 from fbcl.layouts.model import Layout
@@ -34,7 +35,7 @@ Source = DictConfig | tuple[RobotSpec, WorldSpec] | World
 
 def validation_max_steps(cfg: DictConfig) -> int:
     """``validation.max_steps``, else ``world.max_steps``; checked."""
-    value = cfg.validation.get("max_steps") if cfg.get("validation") is not None else None
+    value = cfg.validation.max_steps
     steps = int(cfg.world.max_steps if value is None else value)
     if steps < 1:
         raise ConfigError(f"validation.max_steps: {value!r} must be an integer >= 1 (steps) or null")
@@ -56,14 +57,11 @@ def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int
     obs = world.reset(idx, starts)
     stack = FrameStack(n, obs.shape[1], policy_frames(policy))
     stack.reset(idx, obs)
-    stateful = bool(getattr(policy, "stateful", False))  # remembers each robot (Policy docstring)
-    if stateful:
-        policy.reset(n)
     yield 0, idx, None, None, None
     active, t, limit = idx, 0, world.spec.max_steps
     while active.size:
         stacks = stack.get(active)
-        actions = np.asarray(policy.act(stacks, active) if stateful else policy.act(stacks))
+        actions = np.asarray(policy.act(stacks))
         if actions.shape != (active.size,):
             raise ValueError(f"policy {policy.name!r}: act() returned shape {actions.shape} for "
                              f"{active.size} robots; expected ({active.size},) action indices")
@@ -184,12 +182,10 @@ def evaluate_suite(cfg: DictConfig, policy: Policy, layouts: Sequence[Layout] | 
         from fbcl.layouts.suite import load_suite
 
         layouts = load_suite(cfg.validation, **arena_params(cfg))
-    layouts = list(layouts)
-    if not layouts:
-        raise ConfigError("validation.envs: the suite is empty; give at least one layout name or file")
+    layouts = nonempty_suite(layouts)
     starts_of = starts if starts is not None else _default_starts(cfg)
     max_steps = validation_max_steps(cfg)
-    seed = int(cfg.validation.get("seed", 0) or 0)
+    seed = int(cfg.validation.seed)
     results: list[LayoutResult] = []
     stopped = False
     for k, layout in enumerate(layouts):
@@ -210,7 +206,7 @@ def evaluate_suite(cfg: DictConfig, policy: Policy, layouts: Sequence[Layout] | 
             break
     p = threshold if threshold is not None else float(cfg.validation.p_success)
     return SuiteResult(policy=policy.name, layouts=results, wall_s=time.perf_counter() - t0,
-                       p_success=p, suite=str(cfg.validation.get("name") or ""), stopped_early=stopped,
+                       p_success=p, suite=str(cfg.validation.name), stopped_early=stopped,
                        planned=[layout.name for layout in layouts])
 
 

@@ -1,15 +1,20 @@
-"""Obstacle layouts: the model, checks, generators, Algorithm 2 mutation and pictures.
+"""Obstacle layouts: the model, geometry, checks, generators, Algorithm 2 mutation and pictures.
 
-Light to import: the suite (conf/ lookup) and rendering (matplotlib) modules load on demand:
+Modules, each importing only those above it (``fbcl.layouts`` never imports ``fbcl.world``; the
+world builds on it): ``model`` (the data, layout references), ``geometry`` (distances),
+``checks`` (validity), ``generators`` (generator configs -> layouts), ``mutate`` (Algorithm 2),
+``resolve`` (references and config nodes -> layouts), ``suite`` (validation suites, start poses),
+``render`` (pictures).
+
+Light to import: the suite and rendering (matplotlib) modules load on demand:
 ``fbcl.layouts.suite``, ``fbcl.layouts.render``.
 """
 
 from fbcl.layouts.checks import check_layout, layout_violations
-from fbcl.layouts.generators import generate
-from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, layout_from_dict
+from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, is_layout_file, layout_from_dict
 from fbcl.layouts.mutate import mutate_layout
-from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
+from fbcl.layouts.resolve import arena_params, generate, layout_from_config, load_layout_file
 
 __all__ = ["Circle", "Layout", "LayoutError", "Rectangle", "arena_params", "check_layout", "generate",
-           "layout_from_config", "layout_from_dict", "layout_violations",
+           "is_layout_file", "layout_from_config", "layout_from_dict", "layout_violations",
            "load_layout_file", "mutate_layout"]

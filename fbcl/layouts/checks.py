@@ -1,5 +1,10 @@
 """Layout checks: exact edge-to-edge gaps, arena bounds, a clear goal region and free start poses.
 
+Role: validity. What may stand where (:func:`layout_violations`, :func:`check_layout`, the
+incremental :class:`Placer`) and what the robot can reach (:func:`reachable_mask`,
+:func:`straight_line_blocked`); every distance comes from :mod:`fbcl.layouts.geometry`. Imports
+only ``model`` and ``geometry``.
+
 Every layout that enters fbcl passes through :func:`check_layout` (``layout_from_config`` calls it,
 the generators and Algorithm 2 place obstacles with the same geometry through :class:`Placer`).
 
@@ -24,137 +29,26 @@ Definitions (DESIGN.md "Layouts"; lengths in metres):
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from fbcl.layouts.geometry import (
+    bounding_radius,
+    circle_distances,
+    extent,
+    obstacle_gap,
+    pairwise_gaps,
+    point_distances,
+    rect_point_distance,
+    wall_gap,
+    wall_gaps,
+)
 from fbcl.layouts.model import Circle, Layout, LayoutError, Obstacle, Rectangle
 
 # Float slack for comparisons: generated layouts are rounded to 0.1 mm and checked after rounding,
 # so only float noise (e.g. 0.14 - 0.05 != 0.09 exactly) has to be forgiven.
 TOL = 1e-9
-
-
-# ---------------------------------------------------------------------------------------- geometry
-def _corners(rect: Rectangle) -> np.ndarray:
-    return np.asarray(rect.corners(), dtype=np.float64)
-
-
-def bounding_radius(o: Obstacle) -> float:
-    """Radius of the smallest disc about the obstacle's centre that holds it."""
-    return o.radius if isinstance(o, Circle) else 0.5 * math.hypot(o.width, o.height)
-
-
-def inner_radius(o: Obstacle) -> float:
-    """Radius of the largest disc about the obstacle's centre inside it."""
-    return o.radius if isinstance(o, Circle) else 0.5 * min(o.width, o.height)
-
-
-def extent(o: Obstacle) -> tuple[float, float]:
-    """Half extents of the obstacle's axis-aligned bounding box (m)."""
-    if isinstance(o, Circle):
-        return o.radius, o.radius
-    c, s = abs(math.cos(o.yaw)), abs(math.sin(o.yaw))
-    return 0.5 * (o.width * c + o.height * s), 0.5 * (o.width * s + o.height * c)
-
-
-def rect_point_distance(points: np.ndarray, rect: Rectangle) -> np.ndarray:
-    """Signed distance (m) from each point (P, 2) to a rectangle's boundary; negative inside."""
-    delta = np.asarray(points, dtype=np.float64).reshape(-1, 2) - (rect.x, rect.y)
-    c, s = math.cos(rect.yaw), math.sin(rect.yaw)
-    qx = np.abs(c * delta[:, 0] + s * delta[:, 1]) - rect.width / 2
-    qy = np.abs(-s * delta[:, 0] + c * delta[:, 1]) - rect.height / 2
-    return np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0)) + np.minimum(np.maximum(qx, qy), 0.0)
-
-
-def point_distances(points: np.ndarray, obstacles: Sequence[Obstacle]) -> np.ndarray:
-    """Signed distance (m) from each point (P, 2) to each obstacle's edge: a (P, N) matrix."""
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    out = np.empty((points.shape[0], len(obstacles)))
-    for j, o in enumerate(obstacles):
-        if isinstance(o, Circle):
-            out[:, j] = np.hypot(points[:, 0] - o.x, points[:, 1] - o.y) - o.radius
-        else:
-            out[:, j] = rect_point_distance(points, o)
-    return out
-
-
-def _segment_point_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points p (k, 2) to the segment a-b."""
-    ab = b - a
-    t = np.clip(((p - a) @ ab) / float(ab @ ab), 0.0, 1.0)
-    return np.hypot(*(p - (a + t[:, None] * ab)).T)
-
-
-def _polygon_gap(pa: np.ndarray, pb: np.ndarray) -> float:
-    """Exact gap between two convex polygons (k, 2); minus the SAT penetration when they overlap."""
-    overlap = math.inf
-    for poly in (pa, pb):
-        edges = np.roll(poly, -1, axis=0) - poly
-        for ex, ey in edges:
-            norm = math.hypot(ex, ey)
-            axis = np.array([-ey / norm, ex / norm])
-            a, b = pa @ axis, pb @ axis
-            overlap = min(overlap, min(a.max(), b.max()) - max(a.min(), b.min()))
-            if overlap <= 0:  # a separating axis: the polygons are apart (or touch)
-                break
-        if overlap <= 0:
-            break
-    if overlap > 0:
-        return -overlap
-    best = math.inf
-    for p, q in ((pa, pb), (pb, pa)):
-        for i in range(len(q)):
-            best = min(best, float(_segment_point_distance(p, q[i], q[(i + 1) % len(q)]).min()))
-    return best
-
-
-def obstacle_gap(a: Obstacle, b: Obstacle) -> float:
-    """Edge-to-edge gap (m) between two obstacles, exact; negative when they overlap."""
-    if isinstance(a, Circle) and isinstance(b, Circle):
-        return math.hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius
-    if isinstance(a, Circle):
-        return float(rect_point_distance(np.array([[a.x, a.y]]), b)[0]) - a.radius
-    if isinstance(b, Circle):
-        return float(rect_point_distance(np.array([[b.x, b.y]]), a)[0]) - b.radius
-    return _polygon_gap(_corners(a), _corners(b))
-
-
-def wall_gap(o: Obstacle, size: Sequence[float]) -> float:
-    """Smallest distance (m) from the obstacle to the arena's walls; negative when it sticks out."""
-    w, h = size
-    ex, ey = extent(o)
-    return min(o.x - ex, o.y - ey, w - o.x - ex, h - o.y - ey)
-
-
-def pairwise_gaps(obstacles: Sequence[Obstacle], limit: float = math.inf) -> list[tuple[int, int, float]]:
-    """Every pair (i, j, gap) with i < j whose gap is below ``limit`` (exact, bounding-disc pruned)."""
-    n = len(obstacles)
-    if n < 2:
-        return []
-    xy = np.array([[o.x, o.y] for o in obstacles])
-    outer = np.array([bounding_radius(o) for o in obstacles])
-    dist = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-    lower = dist - outer[:, None] - outer[None, :]  # a gap is never smaller than this
-    out = []
-    for i, j in zip(*np.nonzero(np.triu(lower < limit, k=1))):
-        gap = obstacle_gap(obstacles[i], obstacles[j])
-        if gap < limit:
-            out.append((int(i), int(j), gap))
-    return out
-
-
-def min_pair_gap(obstacles: Sequence[Obstacle]) -> float | None:
-    """The smallest edge-to-edge gap (m) between any two obstacles; None for fewer than two."""
-    if len(obstacles) < 2:
-        return None
-    # Grow the pruning limit until some pair is found: cheap for the layouts fbcl uses.
-    limit = 0.05
-    while True:
-        gaps = pairwise_gaps(obstacles, limit)
-        if gaps:
-            return min(g for _, _, g in gaps)
-        limit *= 4
 
 
 def _describe(o: Obstacle, i: int) -> str:
@@ -213,7 +107,7 @@ def layout_violations(layout: Layout, size: Sequence[float] = (2.0, 2.0),
         if not (0 <= x <= w and 0 <= y <= h):
             out.append(f"{label} lies outside the arena [0, {w:g}] x [0, {h:g}]")
             continue
-        walls = min(x, y, w - x, h - y) - robot_radius
+        walls = min(wall_gaps(x, y, (w, h))) - robot_radius
         if walls <= 0:
             out.append(f"{label}: the robot disc (radius {robot_radius:g} m) touches a wall "
                        f"(clearance {walls:.4f} m)")
@@ -405,16 +299,14 @@ class Placer:
         lo, m = radius, radius + self.wall_gap
         ok = ((xy[:, 0] >= max(x0 + lo, m) - TOL) & (xy[:, 1] >= max(y0 + lo, m) - TOL)
               & (xy[:, 0] <= min(x1 - lo, w - m) + TOL) & (xy[:, 1] <= min(y1 - lo, h - m) + TOL))
-        if self.goal is not None and self.goal_clearance > 0:
-            ok &= np.hypot(xy[:, 0] - self.goal[0], xy[:, 1] - self.goal[1]) - radius \
+        if self.goal is not None and self.goal_clearance > 0:  # the goal point's distance to each circle
+            ok &= circle_distances(np.array([self.goal]), xy, np.full(len(xy), radius))[2][0] \
                 >= self.goal_clearance - TOL
-        if len(self.keepout) and ok.any():
-            d = np.hypot(xy[:, None, 0] - self.keepout[None, :, 0],
-                         xy[:, None, 1] - self.keepout[None, :, 1]) - radius
+        if len(self.keepout) and ok.any():  # each kept-out point's distance to each circle
+            d = circle_distances(self.keepout[:, :2], xy, np.full(len(xy), radius))[2].T
             ok &= (d >= self.keepout[None, :, 2] - TOL).all(axis=1)
         if len(self._circle_r) and ok.any():
-            dist = np.hypot(xy[:, None, 0] - self._circle_xy[None, :, 0],
-                            xy[:, None, 1] - self._circle_xy[None, :, 1]) - self._circle_r[None, :]
+            dist = circle_distances(xy, self._circle_xy, self._circle_r)[2]
             ok &= (dist - radius >= self.min_gap - TOL).all(axis=1)
         for rect in self._rects:
             if not ok.any():

@@ -19,17 +19,24 @@ Impossible requests fail fast: a packing bound (Oler's inequality for points at 
 distance in a rectangle, and a plain area bound) rejects requests no placement could meet, and the
 random placement tries at most ``max_attempts`` positions per obstacle before a clear error; it
 never returns fewer obstacles than asked.
+
+Role: making layouts from generator configs. Imports ``model``, ``geometry`` and ``checks``, never
+the modules that turn references into layouts: a ``scattered`` generator's ``base`` reference is
+looked up through the ``resolve_ref`` function the caller passes (:func:`fbcl.layouts.resolve.generate`
+and ``layout_from_config`` pass :func:`fbcl.layouts.resolve.resolve_layout_ref`).
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from typing import Any, Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from fbcl.layouts.checks import TOL, Placer, extent, inner_radius, point_distances
+from fbcl.layouts.checks import TOL, Placer
+from fbcl.layouts.geometry import extent, inner_radius, point_distances
 from fbcl.layouts.model import Circle, Layout, LayoutError, Obstacle, Rectangle, _pose, canonical_name
 
 log = logging.getLogger(__name__)
@@ -204,11 +211,14 @@ def normalize(generator: Mapping[str, Any], name: str = "LAYOUT") -> dict[str, A
 
 # ------------------------------------------------------------------------------------ entry point
 def generate(generator: Mapping[str, Any], name: str, goal: Sequence[float] | None = None,
-             starts: Sequence[Sequence[float]] | None = None) -> Layout:
+             starts: Sequence[Sequence[float]] | None = None,
+             resolve_ref: Callable[[str], Layout] | None = None) -> Layout:
     """Build the layout a generator config describes; deterministic from its ``seed``.
 
     ``goal`` is the layout's own goal (None: the arena centre, as the world's default (1, 1) for
-    a 2 m arena); ``starts`` its declared start poses, kept free of obstacles.
+    a 2 m arena); ``starts`` its declared start poses, kept free of obstacles. ``resolve_ref``
+    turns a ``base`` reference into its (checked) layout; a config with a ``base`` needs it
+    (:func:`fbcl.layouts.resolve.generate` passes :func:`fbcl.layouts.resolve.resolve_layout_ref`).
     """
     name = canonical_name(name)
     cfg = normalize(generator, name)
@@ -217,7 +227,7 @@ def generate(generator: Mapping[str, Any], name: str, goal: Sequence[float] | No
     poses = None if starts is None else tuple(_pose(s, f"starts[{i}]") for i, s in enumerate(starts))
     keepout = [(x, y, cfg["start_clearance"]) for x, y, _ in (poses or ())]
     builder = _BUILDERS[cfg["kind"]]
-    obstacles, min_gap, stats = builder(cfg, name, goal_xy, keepout)
+    obstacles, min_gap, stats = builder(cfg, name, goal_xy, keepout, resolve_ref)
     plain = {k: v for k, v in cfg.items() if v is not None}
     source = {"generator": plain, **stats}
     layout = Layout(name=name, obstacles=tuple(obstacles),
@@ -234,14 +244,14 @@ def _r(value: float, decimals: int) -> float:
 def _centre_box(cfg: Mapping[str, Any], ex: float, ey: float) -> tuple[float, float, float, float]:
     """Where the centre of an obstacle with half extents (ex, ey) may lie (region and wall gap)."""
     w, h = cfg["size"]
-    x0, y0, x1, y1 = cfg.get("region") or (0.0, 0.0, w, h)
-    m = cfg.get("wall_gap") or 0.0
+    x0, y0, x1, y1 = cfg["region"] or (0.0, 0.0, w, h)
+    m = cfg["wall_gap"]
     return (max(x0 + ex, m + ex), max(y0 + ey, m + ey), min(x1 - ex, w - m - ex), min(y1 - ey, h - m - ey))
 
 
 def _check_region(cfg: Mapping[str, Any], name: str) -> None:
     w, h = cfg["size"]
-    region = cfg.get("region")
+    region = cfg["region"]
     if region is not None and (region[0] < -TOL or region[1] < -TOL or region[2] > w + TOL
                                or region[3] > h + TOL):
         raise _err(name, f"generator.region: {region} leaves the arena [0, {w:g}] x [0, {h:g}]")
@@ -262,23 +272,23 @@ def _precheck(cfg: Mapping[str, Any], name: str, shapes: Sequence[Obstacle], wha
     """Reject requests that no placement could meet (necessary conditions only)."""
     if not shapes:
         return
-    g = cfg.get("min_gap") or 0.0
+    g = cfg["min_gap"]
     w, h = cfg["size"]
     for o in shapes:
         bx0, by0, bx1, by1 = _centre_box(cfg, *extent(o))
         if bx0 > bx1 + TOL or by0 > by1 + TOL:
             raise _err(name, f"impossible request: {what}: an obstacle of half extents "
                              f"{[round(v, 4) for v in extent(o)]} m does not fit in the region "
-                             f"{cfg.get('region') or [0, 0, w, h]} with wall_gap {cfg.get('wall_gap', 0):g} m")
+                             f"{cfg['region'] or [0, 0, w, h]} with wall_gap {cfg['wall_gap']:g} m")
     # Oler: every centre lies in the box of the smallest extents, and any two sit at least
     # 2 * (smallest inner radius) + min_gap apart (inner discs are inside the obstacles).
     bx0, by0, bx1, by1 = _centre_box(cfg, min(extent(o)[0] for o in shapes), min(extent(o)[1] for o in shapes))
     d = 2 * min(inner_radius(o) for o in shapes) + g
     bound = _oler_bound(bx1 - bx0, by1 - by0, d)
     # Area: the obstacles grown by min_gap/2 are disjoint and lie in the region grown by min_gap/2.
-    x0, y0, x1, y1 = cfg.get("region") or (0.0, 0.0, w, h)
-    x0, y0, x1, y1 = max(x0, cfg.get("wall_gap", 0.0)), max(y0, cfg.get("wall_gap", 0.0)), \
-        min(x1, w - cfg.get("wall_gap", 0.0)), min(y1, h - cfg.get("wall_gap", 0.0))
+    x0, y0, x1, y1 = cfg["region"] or (0.0, 0.0, w, h)
+    x0, y0, x1, y1 = max(x0, cfg["wall_gap"]), max(y0, cfg["wall_gap"]), \
+        min(x1, w - cfg["wall_gap"]), min(y1, h - cfg["wall_gap"])
     room = (x1 - x0) * (y1 - y0) + (g / 2) * 2 * ((x1 - x0) + (y1 - y0)) + math.pi * g * g / 4
     need = sum(math.pi * (o.radius + g / 2) ** 2 if isinstance(o, Circle) else
                o.width * o.height + (g / 2) * 2 * (o.width + o.height) + math.pi * g * g / 4
@@ -303,7 +313,7 @@ def _place_random(cfg: Mapping[str, Any], name: str, rng: np.random.Generator, s
                 raise _err(name, f"could not place the {_shape_text(shape)} ({k + 1} of {what}) "
                                  f"after {cfg['max_attempts']} random positions (generator."
                                  f"max_attempts); the request is too dense for random placement: "
-                                 f"lower the count or min_gap {cfg.get('min_gap', 0):g} m, enlarge "
+                                 f"lower the count or min_gap {cfg['min_gap']:g} m, enlarge "
                                  f"the region, or try another seed")
             n = min(_BATCH, cfg["max_attempts"] - tried)
             xy = np.round(np.column_stack([rng.uniform(bx0, bx1, n), rng.uniform(by0, by1, n)]), dec)
@@ -340,7 +350,8 @@ def _declared_gap(g: float) -> float | None:
 
 # ----------------------------------------------------------------------------------------- kinds
 def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-               keepout: list) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+               keepout: list, resolve_ref: Callable[[str], Layout] | None
+               ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     _check_region(cfg, name)
     rng = np.random.default_rng(cfg["seed"])
     dec = cfg["decimals"]
@@ -364,9 +375,10 @@ def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     base_obstacles: tuple[Obstacle, ...] = ()
     min_gap = _declared_gap(cfg["min_gap"])
     if cfg["base"] is not None:
-        from fbcl.layouts.suite import resolve_layout_ref  # suite imports resolve, which imports us
-
-        base = resolve_layout_ref(cfg["base"])
+        if resolve_ref is None:
+            raise _err(name, f"generator.base: {cfg['base']!r} is a layout reference; generate through "
+                             f"fbcl.layouts.resolve.generate (or layout_from_config), which resolves it")
+        base = resolve_ref(cfg["base"])
         base_obstacles = base.obstacles
         min_gap = None if base.min_gap is None else min(base.min_gap, cfg["min_gap"])
         min_gap = _declared_gap(min_gap) if min_gap is not None else None
@@ -377,7 +389,8 @@ def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
 
 
 def _mixed(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-           keepout: list) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+           keepout: list, resolve_ref: Callable[[str], Layout] | None
+           ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     _check_region(cfg, name)
     rng = np.random.default_rng(cfg["seed"])
     dec = cfg["decimals"]
@@ -392,7 +405,7 @@ def _mixed(cfg: dict[str, Any], name: str, goal: tuple[float, float],
         sides = np.round(rng.uniform(*cfg["side"], (cfg["rectangles"], 2)), dec)
         # rounding may step past the range's end (π rounds up to 3.1416): clip back into it
         yaws = np.clip(np.round(rng.uniform(*cfg["yaw"], cfg["rectangles"]), dec), *cfg["yaw"])
-        shapes += [Rectangle(0.0, 0.0, float(a), float(b), float(y)) for (a, b), y in zip(sides, yaws)]
+        shapes += [Rectangle(0.0, 0.0, float(a), float(b), float(y)) for (a, b), y in zip(sides, yaws, strict=True)]
     if any((o.radius if isinstance(o, Circle) else min(o.width, o.height)) <= 0 for o in shapes):
         raise _err(name, f"rounded to {dec} decimals a size becomes 0")
     shapes.sort(key=lambda o: -bounding_area(o))  # largest first, as for scattered
@@ -420,7 +433,8 @@ def _keep(o: Obstacle, goal: tuple[float, float], cfg: Mapping[str, Any], keepou
 
 
 def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-          keepout: list) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+          keepout: list, resolve_ref: Callable[[str], Layout] | None
+          ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     w, h = cfg["size"]
     x0, y0, x1, y1 = cfg["region"]
     if x0 < -TOL or y0 < -TOL or x1 > w + TOL or y1 > h + TOL:
@@ -471,7 +485,8 @@ def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
 
 
 def _warehouse(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-               keepout: list) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+               keepout: list, resolve_ref: Callable[[str], Layout] | None
+               ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     w, h = cfg["size"]
     dec = cfg["decimals"]
     q = 10 ** dec

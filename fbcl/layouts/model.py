@@ -16,17 +16,26 @@ source: {...}                 # optional: how it was made (generator config + se
 
 All lengths are metres, angles radians counter-clockwise from +x. A rectangle's ``width`` runs
 along its own x axis and ``height`` along its y axis, before ``yaw`` rotates it about its centre.
+
+Role: the data. The bottom of ``fbcl.layouts`` (imports no other module of it): the obstacle and
+layout types, parsing and writing the format above, canonical names, and what a layout reference
+names (:func:`is_layout_file`). Import graph of ``fbcl.layouts``, each arrow "imports":
+``geometry -> model``; ``checks -> geometry, model``; ``generators -> checks, geometry, model``;
+``mutate -> checks, model``; ``resolve -> checks, generators, model``; ``suite -> geometry, model,
+resolve``; ``render -> model``. ``fbcl.world`` builds on it; nothing here imports ``fbcl.world``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import yaml
 
+from fbcl.config.obstacles import is_layout_file as is_layout_file  # re-exported beside the layout types
 from fbcl.errors import ConfigError
 
 

@@ -30,13 +30,17 @@ The first jitters of all n obstacles are drawn before any check (lines 6-9 of th
 its line 10), the redraws after them, in obstacle order, so the same parent and seed always give
 the same layout. The result records ``source = {kind: mutation, parent, seed, sigmas, counts,
 duplicated/dropped parent indices, attempts per obstacle and in total, restarts used}``.
+
+Role: Algorithm 2, a layout from a layout. Imports ``model`` and ``checks`` (its :class:`Placer`);
+every ``mutation.*`` term comes from the config (fbcl.config.mutation holds the defaults).
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -46,31 +50,37 @@ from fbcl.layouts.model import Circle, Layout, LayoutError, Obstacle, Rectangle,
 log = logging.getLogger(__name__)
 
 _KEYS = ("sigma_n", "sigma_x", "sigma_y", "sigma_r", "max_attempts", "min_gap")
+_ALL_KEYS = (*_KEYS, "min_size", "restarts")
+
+
+def _read(mutation_cfg: Any, key: str) -> Any:
+    """``mutation.KEY`` (a MutationConfig, its DictConfig, or a plain mapping); its schema
+    (fbcl.config.mutation.MutationConfig) holds the defaults, so a missing key is an error."""
+    value = mutation_cfg.get(key) if hasattr(mutation_cfg, "get") else getattr(mutation_cfg, key, None)
+    if value is None:
+        raise LayoutError(f"mutation.{key} is missing; Algorithm 2 needs {list(_ALL_KEYS)}")
+    return value
 
 
 def _params(mutation_cfg: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key in _KEYS:
-        value = mutation_cfg.get(key) if hasattr(mutation_cfg, "get") else getattr(mutation_cfg, key, None)
-        if value is None:
-            raise LayoutError(f"mutation.{key} is missing; Algorithm 2 needs {list(_KEYS)}")
+        value = _read(mutation_cfg, key)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise LayoutError(f"mutation.{key}: {value!r} is not a finite number")
         if value < 0:
             raise LayoutError(f"mutation.{key}: {value} must be >= 0")
         out[key] = value
-    min_size = mutation_cfg.get("min_size") if hasattr(mutation_cfg, "get") else getattr(mutation_cfg, "min_size", None)
-    min_size = 0.0 if min_size is None else min_size
+    if not isinstance(out["max_attempts"], int) or out["max_attempts"] < 1:
+        raise LayoutError(f"mutation.max_attempts: {out['max_attempts']!r} must be an integer >= 1")
+    min_size = _read(mutation_cfg, "min_size")
     if isinstance(min_size, bool) or not isinstance(min_size, (int, float)) or not min_size >= 0:
         raise LayoutError(f"mutation.min_size: {min_size!r} must be a number >= 0 (m)")
     out["min_size"] = float(min_size)
-    restarts = mutation_cfg.get("restarts") if hasattr(mutation_cfg, "get") else getattr(mutation_cfg, "restarts", None)
-    restarts = 10 if restarts is None else restarts
+    restarts = _read(mutation_cfg, "restarts")
     if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 0:
         raise LayoutError(f"mutation.restarts: {restarts!r} must be an integer >= 0")
     out["restarts"] = restarts
-    if not isinstance(out["max_attempts"], int) or out["max_attempts"] < 1:
-        raise LayoutError(f"mutation.max_attempts: {out['max_attempts']!r} must be an integer >= 1")
     return out
 
 

@@ -1,4 +1,4 @@
-"""Top-down pictures of layouts (matplotlib, Agg backend; no pyplot global state).
+"""Top-down pictures of layouts (pyplot-free figures from :mod:`fbcl.figures`; no global state).
 
 :func:`draw_layout` draws onto any axes (others draw trajectories or failure maps on top, in the
 same metre coordinates); :func:`render_layout_png` and :func:`render_gallery` write PNG files.
@@ -6,34 +6,20 @@ same metre coordinates); :func:`render_layout_png` and :func:`render_gallery` wr
 
 from __future__ import annotations
 
-import logging
 import math
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
+from fbcl.figures import BLUE, GREEN, RED, legend_below, new_figure, save_figure
 from fbcl.layouts.model import Circle, Layout
-
-log = logging.getLogger(__name__)
 
 OBSTACLE_COLOR = "#4a4a4a"
 WALL_COLOR = "#9a9a9a"
-GOAL_COLOR = "#2ca02c"
-START_COLOR = "#1f77b4"
-MOVED_COLOR = "#d62728"
-
-
-def _figure(figsize: tuple[float, float]):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
-    return fig
+GOAL_COLOR = GREEN
+START_COLOR = BLUE
+MOVED_COLOR = RED
 
 
 def draw_layout(ax: Any, layout: Layout, size: Sequence[float] = (2, 2), goal: Sequence[float] = (1, 1),
@@ -89,8 +75,7 @@ def draw_layout(ax: Any, layout: Layout, size: Sequence[float] = (2, 2), goal: S
         ax.set_title(title, fontsize=8)
     if legend:
         # below the arena, so it hides neither obstacles nor starts
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=3, fontsize=5.5, frameon=False,
-                  handletextpad=0.3, columnspacing=1.0)
+        legend_below(ax, offset=0.07, ncol=3, fontsize=5.5)
     return ax
 
 
@@ -109,16 +94,12 @@ def render_layout_png(layout: Layout, path: str | Path, starts: np.ndarray | Non
                       moved: Sequence[int] | None = None, dpi: int = 110,
                       figsize: tuple[float, float] = (3.6, 3.6)) -> Path:
     """Write a top-down PNG of one layout (about 30-60 KB at the defaults)."""
-    path = Path(path)
-    fig = _figure(figsize)
+    fig = new_figure(figsize)
     ax = fig.add_subplot(1, 1, 1)
     draw_layout(ax, layout, size, goal, goal_radius, starts, moved=moved,
                 title=title if title is not None else layout_title(layout), legend=starts is not None)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    log.info("wrote %s", path)
-    return path
+    return save_figure(fig, path, dpi=dpi)
 
 
 def render_gallery(layouts: Sequence[Layout], path: str | Path, starts: Sequence[np.ndarray | None] | None = None,
@@ -126,10 +107,9 @@ def render_gallery(layouts: Sequence[Layout], path: str | Path, starts: Sequence
                    goal_radius: float = 0.1, dpi: int = 100, panel: float = 2.4,
                    suptitle: str | None = None) -> Path:
     """Several layouts side by side in one PNG (like the paper's Fig. 3 and Fig. 4)."""
-    path = Path(path)
     ncols = ncols or min(len(layouts), 4)
     nrows = math.ceil(len(layouts) / ncols)
-    fig = _figure((panel * ncols, panel * nrows + (0.3 if suptitle else 0)))
+    fig = new_figure((panel * ncols, panel * nrows + (0.3 if suptitle else 0)))
     for k, layout in enumerate(layouts):
         ax = fig.add_subplot(nrows, ncols, k + 1)
         draw_layout(ax, layout, size, goal, goal_radius, None if starts is None else starts[k],
@@ -138,7 +118,4 @@ def render_gallery(layouts: Sequence[Layout], path: str | Path, starts: Sequence
     if suptitle:
         fig.suptitle(suptitle, fontsize=9)
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    log.info("wrote %s", path)
-    return path
+    return save_figure(fig, path, dpi=dpi)

@@ -1,18 +1,29 @@
-"""Turn an ``obstacles`` config node (conf/obstacles/NAME.yaml, or ``obstacles.file=PATH``) into a Layout.
+"""Turn layout references and ``obstacles`` config nodes into Layouts.
+
+A reference (:func:`resolve_layout_ref`) is a conf/obstacles/ name or a layout file path
+(:func:`fbcl.layouts.model.is_layout_file` tells which); a config node (:func:`layout_from_config`:
+conf/obstacles/NAME.yaml, or ``obstacles.file=PATH``) holds an explicit list, a generator or a file.
 
 Every layout returned here has passed :func:`fbcl.layouts.checks.check_layout` (unless the caller
 asks for ``check=False`` to collect the violations itself, as ``fbcl layouts check`` does).
+
+Role: config references -> layouts, including the conf/obstacles/ lookup and generators whose
+``base`` is itself a reference (:func:`generate`). Imports ``model``, ``checks`` and
+``generators``; :mod:`fbcl.layouts.suite` builds on it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import yaml
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.layouts.model import Layout, LayoutError, layout_from_dict
+from fbcl.layouts.checks import check_layout
+from fbcl.layouts.generators import generate as _generate
+from fbcl.layouts.model import Layout, LayoutError, canonical_name, is_layout_file, layout_from_dict
 
 # The obstacles config keys (fbcl.config.obstacles.ObstaclesConfig); a layout file may use the same.
 _CONFIG_KEYS = ("name", "file", "obstacles", "generator", "goal", "min_gap", "starts", "source")
@@ -35,6 +46,49 @@ def _plain(node: Any) -> dict[str, Any]:
     if not isinstance(node, Mapping):
         raise LayoutError(f"obstacles: expected a mapping (a layout config), got {node!r}")
     return dict(node)
+
+
+# ------------------------------------------------------------------------------------ references
+def obstacles_dir() -> Path:
+    from fbcl.config.loader import conf_dir  # on use: it loads hydra, and fbcl.config calls into fbcl.layouts
+
+    return conf_dir() / "obstacles"
+
+
+def available_layouts() -> dict[str, Path]:
+    """Canonical name (the file stem, upper-cased) -> conf/obstacles/ file, sorted by name."""
+    return {canonical_name(p.stem): p for p in sorted(obstacles_dir().glob("*.yaml"))}
+
+
+def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
+    """A layout by conf/obstacles/ name (case-insensitive: "v1" or "V1") or by layout file path."""
+    if not isinstance(ref, str) or not ref.strip():
+        raise LayoutError(f"layout reference {ref!r}: give a conf/obstacles name (e.g. v1) or a file path")
+    ref = ref.strip()
+    if is_layout_file(ref):
+        layout = load_layout_file(ref)
+        if check:
+            check_layout(layout, **{**DEFAULT_ARENA, **arena})
+        return layout
+    known = available_layouts()
+    path = known.get(canonical_name(ref))
+    if path is None:
+        raise LayoutError(f"layout {ref!r} is not in {obstacles_dir()}; available: "
+                          f"{[n.lower() for n in known]} (or give a layout file path: an entry "
+                          f"with '/' or ending in .yaml)")
+    data = yaml.safe_load(path.read_text()) or {}
+    data.setdefault("name", path.stem)
+    try:
+        return layout_from_config(data, check=check, **arena)
+    except LayoutError as exc:
+        raise LayoutError(f"{path.name}: {exc}") from None
+
+
+def generate(generator: Any, name: str, goal: Sequence[float] | None = None,
+             starts: Sequence[Sequence[float]] | None = None) -> Layout:
+    """:func:`fbcl.layouts.generators.generate` with a ``base`` reference resolved by
+    :func:`resolve_layout_ref` (checked against the default arena)."""
+    return _generate(generator, name, goal, starts, resolve_ref=resolve_layout_ref)
 
 
 def load_layout_file(path: str | Path) -> Layout:
@@ -81,8 +135,6 @@ def _build(data: Mapping[str, Any], check: bool, **arena: Any) -> Layout:
             if data.get("source"):
                 raise LayoutError(f"obstacles ({name}): a generated layout records its own 'source'; "
                                   f"remove the 'source' key")
-            from fbcl.layouts.generators import generate  # generators import the model, not this module
-
             layout = generate(generator, name=name, goal=data.get("goal"), starts=data.get("starts"))
             if data.get("min_gap") is not None:  # a declared gap overrides the generator's own
                 layout = layout_from_dict({**layout.to_dict(), "min_gap": data["min_gap"]})
@@ -91,8 +143,6 @@ def _build(data: Mapping[str, Any], check: bool, **arena: Any) -> Layout:
                         if data.get(k) is not None}
             layout = layout_from_dict(explicit)
     if check:
-        from fbcl.layouts.checks import check_layout
-
         check_layout(layout, **{**DEFAULT_ARENA, **arena})
     return layout
 

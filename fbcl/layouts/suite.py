@@ -19,87 +19,38 @@ Blocked starts (``validation.starts.blocked_rule``): a start whose robot disc ha
 - ``error``: rejected with a LayoutError naming each blocked start.
 
 A layout that declares its own ``starts`` is validated from those (checked free, never moved).
+
+Role: validation suites (ordered references -> checked layouts with unique names) and their start
+poses. Imports ``model``, ``geometry`` and ``resolve``; the references themselves are resolved by
+:mod:`fbcl.layouts.resolve`, whose ``available_layouts``, ``obstacles_dir`` and
+``resolve_layout_ref`` are also importable from here.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from fbcl.layouts.model import Layout, LayoutError, canonical_name
-from fbcl.layouts.resolve import DEFAULT_ARENA, layout_from_config, load_layout_file
+from fbcl.layouts.geometry import ObstacleArrays, clearance
+from fbcl.config.validation import nonempty_suite
+from fbcl.layouts.model import Layout, LayoutError
+from fbcl.layouts.resolve import available_layouts, obstacles_dir, resolve_layout_ref
+
+__all__ = ["BLOCKED_RULES", "available_layouts", "load_suite", "moved_starts", "obstacles_dir",
+           "protocol_starts", "resolve_layout_ref", "suite_entries", "validation_starts"]
 
 BLOCKED_RULES = ("nearest_free", "error")
 _PERIMETER_STEP = 0.001  # m, resolution of the nearest_free search
 
 
-def obstacles_dir() -> Path:
-    from fbcl.config.loader import conf_dir
-
-    return conf_dir() / "obstacles"
-
-
-def available_layouts() -> dict[str, Path]:
-    """Canonical name (the file stem, upper-cased) -> conf/obstacles/ file, sorted by name."""
-    return {canonical_name(p.stem): p for p in sorted(obstacles_dir().glob("*.yaml"))}
-
-
-def is_path_ref(ref: str) -> bool:
-    """A suite entry is a file path when it contains '/' or ends in .yaml/.yml."""
-    return "/" in ref or ref.lower().endswith((".yaml", ".yml"))
-
-
-def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
-    """A layout by conf/obstacles/ name (case-insensitive: "v1" or "V1") or by layout file path."""
-    if not isinstance(ref, str) or not ref.strip():
-        raise LayoutError(f"layout reference {ref!r}: give a conf/obstacles name (e.g. v1) or a file path")
-    ref = ref.strip()
-    if is_path_ref(ref):
-        layout = load_layout_file(ref)
-        if check:
-            from fbcl.layouts.checks import check_layout
-
-            check_layout(layout, **{**DEFAULT_ARENA, **arena})
-        return layout
-    known = available_layouts()
-    path = known.get(canonical_name(ref))
-    if path is None:
-        raise LayoutError(f"layout {ref!r} is not in {obstacles_dir()}; available: "
-                          f"{[n.lower() for n in known]} (or give a layout file path: an entry "
-                          f"with '/' or ending in .yaml)")
-    import yaml
-
-    data = yaml.safe_load(path.read_text()) or {}
-    data.setdefault("name", path.stem)
-    try:
-        return layout_from_config(data, check=check, **arena)
-    except LayoutError as exc:
-        raise LayoutError(f"{path.name}: {exc}") from None
-
-
-def _get(cfg: Any, key: str, default: Any = None) -> Any:
-    if cfg is None:
-        return default
-    if hasattr(cfg, "get"):
-        value = cfg.get(key, default)
-    else:
-        value = getattr(cfg, key, default)
-    return default if value is None else value
-
-
 def suite_entries(validation_cfg: Any) -> list[str]:
-    envs = _get(validation_cfg, "envs", [])
+    envs = validation_cfg.envs
     if isinstance(envs, str):
         envs = [envs]
-    envs = list(envs)
-    if not envs:
-        raise LayoutError(f"validation.envs: the suite {_get(validation_cfg, 'name', '?')!r} lists no "
-                          f"layouts; give them in order, e.g. validation.envs=[v1,v2] (names in "
-                          f"conf/obstacles/ or layout file paths)")
-    return [str(e) for e in envs]
+    return [str(e) for e in nonempty_suite(list(envs))]
 
 
 def load_suite(validation_cfg: Any, check: bool = True, **arena: Any) -> list[Layout]:
@@ -120,13 +71,13 @@ def load_suite(validation_cfg: Any, check: bool = True, **arena: Any) -> list[La
 
 # --------------------------------------------------------------------------------- start protocol
 def _protocol(validation_cfg: Any, robot_radius: float, size: Sequence[float]) -> dict[str, Any]:
-    starts = _get(validation_cfg, "starts", None)
-    per_side = _get(starts, "per_side", 100)
-    inset = float(_get(starts, "inset", 0.1))
-    clearance = float(_get(starts, "clearance", 0.005))
-    rule = _get(starts, "blocked_rule", "nearest_free")
-    max_starts = _get(validation_cfg, "max_starts", None)
-    seed = _get(validation_cfg, "seed", 0)
+    starts = validation_cfg.starts
+    per_side = starts.per_side
+    inset = float(starts.inset)
+    clearance = float(starts.clearance)
+    rule = starts.blocked_rule
+    max_starts = validation_cfg.max_starts
+    seed = validation_cfg.seed
     w, h = float(size[0]), float(size[1])
     if isinstance(per_side, bool) or not isinstance(per_side, int) or per_side < 1:
         raise LayoutError(f"validation.starts.per_side: {per_side!r} must be an integer >= 1")
@@ -185,8 +136,6 @@ def validation_starts(validation_cfg: Any, layout: Layout, robot_radius: float,
     See the module docstring for the order, the headings and the blocked-start rule. Deterministic
     in ``validation.seed``, the layout and the arena; ``validation.max_starts`` keeps the first N.
     """
-    from fbcl.world.geometry import ObstacleArrays, clearance  # world imports layouts: keep lazy
-
     p = _protocol(validation_cfg, robot_radius, size)
     arrays = ObstacleArrays.from_layout(layout)
     if use_layout_starts and layout.starts is not None:

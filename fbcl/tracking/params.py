@@ -134,18 +134,32 @@ def _drop(container: dict[str, Any], dotted: str) -> None:
 
 
 def config_hash(cfg: Any, exclude: Iterable[str] = HASH_EXCLUDE) -> str:
-    """A stable 16-hex-digit hash of the resolved config, without the keys in ``exclude``.
+    """A stable 16-hex-digit hash of what the resolved config changes from the schema's defaults.
 
     Stable across processes and key order; any change to a value that shapes the experiment
-    (seed, a budget, a layout) changes it.
+    (seed, a budget, a layout) changes it. See :func:`hash_of`.
     """
     return hash_of(resolved_container(cfg), exclude)
 
 
-def hash_of(container: Mapping[str, Any], exclude: Iterable[str] = HASH_EXCLUDE) -> str:
-    """``config_hash`` of an already resolved container."""
-    container = json.loads(json.dumps(container, default=str))  # a deep copy to drop keys from
-    for dotted in exclude:
-        _drop(container, dotted)
-    text = json.dumps(container, sort_keys=True, separators=(",", ":"), allow_nan=True, default=str)
+def hash_of(container: Mapping[str, Any], exclude: Iterable[str] = HASH_EXCLUDE,
+            defaults: Mapping[str, Any] | None = None) -> str:
+    """``config_hash`` of an already resolved container.
+
+    It hashes the schema version and the dot keys whose values differ from the typed schema's
+    defaults (``fbcl.config.schema``; keys the schema lacks count as differing, keys the config
+    lacks are marked absent). So a release that adds a config key with a default (same value in
+    the schema and the YAML) leaves the hash, and an interrupted run's ``resume=true``, as they
+    were; a change of a default's meaning bumps SCHEMA_VERSION instead.
+    """
+    from fbcl.config.schema import SCHEMA_VERSION, schema_defaults
+
+    flat = flatten(json.loads(json.dumps(container, default=str)))
+    base = flatten(json.loads(json.dumps(schema_defaults() if defaults is None else defaults, default=str)))
+    changed: dict[str, Any] = {k: v for k, v in flat.items() if k not in base or base[k] != v}
+    changed.update({k: "<absent>" for k in base if k not in flat})
+    prefixes = tuple(exclude)
+    kept = {k: v for k, v in changed.items() if not any(k == p or k.startswith(p + ".") for p in prefixes)}
+    text = json.dumps({"schema": SCHEMA_VERSION, "changed": kept}, sort_keys=True, separators=(",", ":"),
+                      allow_nan=True, default=str)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

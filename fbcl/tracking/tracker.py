@@ -476,7 +476,11 @@ class Tracker:
         self._require().log_text(self.run_id, text, artifact_file)
 
     def log_figure(self, fig: Any, artifact_file: str, **save_kwargs: Any) -> None:
-        """A matplotlib (or plotly) figure, e.g. ``"plots/success_per_round.png"``."""
+        """A matplotlib (or plotly) figure, e.g. ``"plots/success_per_round.png"``.
+
+        MLflow writes it with ``fig.savefig(tmp, **save_kwargs)``, which needs no pyplot: a plain
+        ``Figure`` (:func:`fbcl.figures.new_figure`) is logged as is, and nothing needs closing.
+        """
         if not self.enabled:
             return
         self._require().log_figure(self.run_id, fig, artifact_file, save_kwargs=save_kwargs or None)

@@ -19,8 +19,8 @@ import numpy as np
 from fbcl.world._bullet import pybullet
 
 from fbcl.errors import ConfigError
+from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.layouts.model import Circle, Layout, Rectangle
-from fbcl.world.geometry import ObstacleArrays, clearance
 from fbcl.world.kinematics import integrate, wrap_angle
 from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
 

@@ -3,7 +3,7 @@
 Robots ``[0, n_0)`` live in ``worlds[0]``, the next ``n_1`` in ``worlds[1]`` and so on. Each world
 keeps its own PyBullet client, layout, goal and random stream; the group only splits the robot
 indices and concatenates the results, so a robot behaves exactly as it would in its world alone.
-Used by ``curriculum.revisit_fraction`` (a share of the training robots in earlier layouts).
+Used by ``curriculum.extra_layouts`` (a share of the training robots in fixed extra layouts).
 """
 
 from __future__ import annotations

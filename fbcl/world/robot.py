@@ -14,6 +14,9 @@ import numpy as np
 
 from fbcl.errors import ConfigError
 
+STACK_FRAMES = 3
+"""States per policy input: the policy sees three consecutive states s_{t-2}, s_{t-1}, s_t (paper V-A)."""
+
 OUTCOMES = ("none", "goal", "collision", "timeout", "immobile")
 """Episode outcome codes, in the order of their integer ids (0 = still running)."""
 OUTCOME_ID = {name: i for i, name in enumerate(OUTCOMES)}
@@ -39,10 +42,14 @@ class RobotSpec:
         return len(self.action_names)
 
     @property
-    def turn_direction(self) -> np.ndarray:
-        """(n_actions,) int: +1 turns left (counter-clockwise: right wheel faster), -1 right, 0
-        straight. Read from the wheel speeds, so OR (right wheel only) is a left turn."""
-        return np.sign(np.round(self.wheel_speeds[:, 1] - self.wheel_speeds[:, 0], 12)).astype(np.int64)
+    def state_dim(self) -> int:
+        """Values in one state s_t = [d, θ, ps0..ps7]: goal distance, bearing, one per sensor."""
+        return 2 + self.n_sensors
+
+    @property
+    def stack_dim(self) -> int:
+        """Values in the policy's input: STACK_FRAMES states (30 for the e-puck)."""
+        return STACK_FRAMES * self.state_dim
 
     def action_index(self, names: Sequence[str], key: str = "actions") -> np.ndarray:
         """Action names to indices, with an error naming the bad entry and the allowed names."""

@@ -1,25 +1,28 @@
-"""Run figures like the paper's: success per round (Fig. 5), rewards (Fig. 6), curriculum graph (Fig. 2)."""
+"""The trainer's run figures, like the paper's: success per round (Fig. 5), rewards (Fig. 6), curriculum graph (Fig. 2).
+
+Each takes the run's round records (``RoundRecord``: ``round``, ``training_env``, ``validated``,
+``decision``, ``episode_rewards``) and returns a pyplot-free Figure (:mod:`fbcl.figures`) the
+trainer logs with ``Tracker.log_figure``.
+"""
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from fbcl.figures import new_figure
 
-def _plt():
-    import matplotlib
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+CURVE_SIZE = (7, 4)  # inches, the success and reward curves
 
 
-def success_per_round(history: Sequence[Any], envs: Sequence[str]) -> Any:
+def success_per_round(history: Sequence[Any], envs: Sequence[str]) -> Figure:
     """Validation success rate of each layout per round (missing = not played that round)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig = new_figure(CURVE_SIZE, layout="tight")
+    ax = fig.subplots()
     rounds = [h.round for h in history]
     for env in envs:
         rates = [next((v["success_rate"] for v in h.validated if v["env"] == env), np.nan) for h in history]
@@ -33,14 +36,13 @@ def success_per_round(history: Sequence[Any], envs: Sequence[str]) -> Any:
     ax.set_ylim(-0.02, 1.02)
     ax.legend(ncol=3, fontsize=8)
     ax.set_title("Success per round (cf. paper Fig. 5)")
-    fig.tight_layout()
     return fig
 
 
-def reward_curves(history: Sequence[Any], window: int = 25) -> Any:
+def reward_curves(history: Sequence[Any], window: int = 25) -> Figure:
     """Episode reward per training round with a moving average and ±1 std band (cf. Fig. 6)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig = new_figure(CURVE_SIZE, layout="tight")
+    ax = fig.subplots()
     offset = 0
     for h in history:
         rewards = np.asarray(h.episode_rewards, dtype=float)
@@ -61,7 +63,6 @@ def reward_curves(history: Sequence[Any], window: int = 25) -> Any:
     ax.set_title("Training reward (cf. paper Fig. 6)")
     if offset:
         ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
     return fig
 
 
@@ -69,11 +70,11 @@ _ACTION_COLOURS = {"done": "#2a9d8f", "retrain": "#e9c46a", "new_env": "#e76f51"
                    "budget": "#6c757d"}
 
 
-def curriculum_graph(history: Sequence[Any], envs: Sequence[str]) -> Any:
+def curriculum_graph(history: Sequence[Any], envs: Sequence[str]) -> Figure:
     """One row per round: its training layout, each validated layout passed/failed, the decision."""
-    plt = _plt()
     rows = max(len(history), 1)
-    fig, ax = plt.subplots(figsize=(1.2 + 0.8 * (len(envs) + 2), 0.9 + 0.5 * rows))
+    fig = new_figure((1.2 + 0.8 * (len(envs) + 2), 0.9 + 0.5 * rows), layout="tight")
+    ax = fig.subplots()
     for i, h in enumerate(history):
         y = rows - 1 - i
         ax.text(0, y, h.training_env, ha="center", va="center", fontsize=9,
@@ -98,5 +99,4 @@ def curriculum_graph(history: Sequence[Any], envs: Sequence[str]) -> Any:
     for side in ("top", "right", "bottom"):
         ax.spines[side].set_visible(False)
     ax.set_title("Curriculum (cf. paper Fig. 2): green passed, red failed")
-    fig.tight_layout()
     return fig

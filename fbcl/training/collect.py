@@ -12,12 +12,10 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
-import torch
 from torchrl.collectors import Collector
-from torchrl.envs import CatFrames, Compose, RewardSum, TransformedEnv
 
 from fbcl.agents.dqn import DQNAgent
-from fbcl.envs import FRAMES, OBSERVATION_KEY, OUTCOME_KEY, STACK_KEY, EpuckEnv
+from fbcl.envs import EPISODE_REWARD_KEY, OUTCOME_KEY, stacked_env
 from fbcl.progress import Progress
 from fbcl.world.arena import World
 from fbcl.world.robot import OUTCOMES
@@ -73,12 +71,6 @@ class _MetricsWindow:
         return metrics
 
 
-def training_env(world: World | WorldGroup) -> TransformedEnv:
-    return TransformedEnv(EpuckEnv(world), Compose(
-        CatFrames(N=FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY]),
-        RewardSum(in_keys=["reward"], out_keys=["episode_reward"])))
-
-
 def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed: int,
                 on_batch: BatchCallback | None = None, metrics_every: int = 1, log_every_s: float = 10.0,
                 label: str = "train", should_stop: Callable[[], bool] | None = None) -> RoundStats:
@@ -94,7 +86,7 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
     per_batch = int(cfg.frames_per_batch)
     frames = max(per_batch, int(np.ceil(frames / per_batch)) * per_batch)
     try:
-        env = training_env(world)
+        env = stacked_env(world, episode_reward=True)
         env.set_seed(seed)
         collector = Collector(env, agent.policy, frames_per_batch=per_batch, total_frames=frames,
                               device=agent.device, auto_register_policy_transforms=False)
@@ -117,7 +109,7 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
             done = batch.get(("next", "done")).reshape(-1)
             finished = int(done.sum())
             if finished:
-                rewards = batch.get(("next", "episode_reward")).reshape(-1)[done].tolist()
+                rewards = batch.get(("next", EPISODE_REWARD_KEY)).reshape(-1)[done].tolist()
                 outcomes = batch.get(("next", OUTCOME_KEY)).reshape(-1)[done].tolist()
                 stats.episode_rewards.extend(rewards)
                 stats.episodes += finished
@@ -148,8 +140,3 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
              label, stats.frames, stats.updates, stats.episodes, stats.train_success_rate,
              stats.wall_s, stats.frames_per_s)
     return stats
-
-
-def set_torch_threads(threads: int) -> None:
-    if threads and threads > 0:
-        torch.set_num_threads(int(threads))

@@ -1,0 +1,78 @@
+"""The DQN checkpoint format, and loading a checkpoint's greedy policy from a file or an MLflow
+artifact URI (``runs:/RUN_ID/PATH``).
+
+A checkpoint is ``DQNAgent.state_dict()`` saved with ``torch.save`` (plain tensors and containers,
+loaded with ``weights_only=True``): format tag, network sizes, the agent config, the online and
+greedy networks' weights, loss (online + target), optimizer, counters and RNG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network
+from fbcl.errors import ConfigError
+
+CHECKPOINT_FORMAT = "fbcl-dqn-1"
+
+
+def check_compatible(state: Any, obs_dim: int, n_actions: int, source: str) -> None:
+    """A clear error unless ``state`` is an fbcl DQN checkpoint for this observation/action size."""
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        found = state.get("format") if isinstance(state, dict) else None
+        raise ConfigError(f"{source}: not an fbcl DQN checkpoint (format {found!r}, expected {CHECKPOINT_FORMAT!r})")
+    if int(state["obs_dim"]) != obs_dim or int(state["n_actions"]) != n_actions:
+        raise ConfigError(f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
+                          f"gives {state['n_actions']} actions, but this robot has {obs_dim} and {n_actions}")
+    if state["agent_cfg"].get("dueling"):
+        raise ConfigError(f"{source}: the checkpoint has a dueling head, an option fbcl no longer builds "
+                          f"(measured worse; docs/results.md)")
+
+
+def local_checkpoint(path_or_uri: str | None, cfg: Any = None) -> Path:
+    """A local file for ``path_or_uri``; MLflow URIs are downloaded first."""
+    if path_or_uri is None or str(path_or_uri).strip() in ("", "None", "null"):
+        raise ConfigError("policy.path: give a checkpoint file or an MLflow URI runs:/RUN_ID/PATH")
+    text = str(path_or_uri)
+    if "://" in text or text.startswith(("runs:/", "models:/")):
+        from fbcl.tracking import resolve_artifact_uri
+
+        return Path(resolve_artifact_uri(text, cfg=cfg, key="policy.path"))
+    path = Path(text)
+    if not path.is_file():
+        raise ConfigError(f"policy.path: checkpoint {text!r} does not exist")
+    return path
+
+
+def load_checkpoint(path_or_uri: str, obs_dim: int, n_actions: int, cfg: Any = None) -> dict[str, Any]:
+    path = local_checkpoint(path_or_uri, cfg)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for non-checkpoint files
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        raise ConfigError(f"policy.path: {str(path_or_uri)!r} is not a loadable checkpoint "
+                          f"({exc.__class__.__name__}: {first})") from None
+    check_compatible(state, obs_dim, n_actions, source=f"policy.path {str(path_or_uri)!r}")
+    return state
+
+
+def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu",
+                       cfg: Any = None) -> GreedyPolicy:
+    """The greedy policy of a checkpoint, refusing one whose observation or action sizes differ.
+
+    ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
+    """
+    state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
+    agent_cfg = state["agent_cfg"]
+    # checkpoints from before the EMA option hold only the online network, which is what they played
+    weights = state["greedy_network"] if "greedy_network" in state else state["q_network"]
+    network = build_q_network(obs_dim, n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"],
+                              weights["0.scale"])
+    network.load_state_dict(weights)
+    network.eval().to(device)
+    policy = GreedyPolicy(network, device)
+    policy.name = f"dqn:{path_or_uri}"
+    return policy

@@ -16,8 +16,8 @@ import argparse
 import json
 import os
 import platform
-import types
 import time
+import types
 
 import torch
 from torchrl.objectives import DQNLoss
@@ -66,21 +66,27 @@ def main() -> None:
 
     ms_per_update = 1000 * update_s / args.updates
     ms_per_batch = 1000 * collect.wall_s / batches
-    print(json.dumps({
-        "overrides": args.overrides,
-        "torch_threads": int(cfg.torch_threads),
-        "collect_only_frames_per_s": round(collect.frames_per_s, 1),
-        "ms_per_collector_batch": round(ms_per_batch, 2),
-        "frames_per_batch": int(cfg.agent.frames_per_batch),
-        "ms_per_update": round(ms_per_update, 3),
-        "ms_per_update_torchrl_dqnloss": round(1000 * reference_s / args.updates, 3),
-        "batch_size": int(cfg.agent.batch_size),
-        "updates_per_batch": updates_per_batch,
-        "full_round_frames_per_s": round(full.frames_per_s, 1),
-        "update_share_of_round": round(updates_per_batch * ms_per_update
-                                       / (updates_per_batch * ms_per_update + ms_per_batch), 3),
-        "machine": {"cpus": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__},
-    }, indent=2))
+    print(
+        json.dumps(
+            {
+                "overrides": args.overrides,
+                "torch_threads": int(cfg.torch_threads),
+                "collect_only_frames_per_s": round(collect.frames_per_s, 1),
+                "ms_per_collector_batch": round(ms_per_batch, 2),
+                "frames_per_batch": int(cfg.agent.frames_per_batch),
+                "ms_per_update": round(ms_per_update, 3),
+                "ms_per_update_torchrl_dqnloss": round(1000 * reference_s / args.updates, 3),
+                "batch_size": int(cfg.agent.batch_size),
+                "updates_per_batch": updates_per_batch,
+                "full_round_frames_per_s": round(full.frames_per_s, 1),
+                "update_share_of_round": round(
+                    updates_per_batch * ms_per_update / (updates_per_batch * ms_per_update + ms_per_batch), 3
+                ),
+                "machine": {"cpus": os.cpu_count(), "python": platform.python_version(), "torch": torch.__version__},
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -64,14 +64,22 @@ def bench(overrides: list[str], repeats: int) -> dict[str, Any]:
         result = evaluate_suite(cfg, policy, layouts, keep_trajectories=True)
         runs.append((time.perf_counter() - t, policy.seconds, result))
     wall, act_s, result = min(runs, key=lambda r: r[0])
-    return {"policy": result.policy, "overrides": overrides, "layouts": result.names,
-            "episodes": result.episodes, "robot_steps": result.robot_steps,
-            "wall_s": round(wall, 3), "policy_act_s": round(act_s, 3),
-            "episodes_per_s": round(result.episodes / wall, 1),
-            "robot_steps_per_s": round(result.robot_steps / wall),
-            "repeats": repeats,
-            "envs": [{"name": r.name, "success_rate": r.success_rate, "robot_steps": r.robot_steps,
-                      "wall_s": round(r.wall_s, 3)} for r in result.layouts]}
+    return {
+        "policy": result.policy,
+        "overrides": overrides,
+        "layouts": result.names,
+        "episodes": result.episodes,
+        "robot_steps": result.robot_steps,
+        "wall_s": round(wall, 3),
+        "policy_act_s": round(act_s, 3),
+        "episodes_per_s": round(result.episodes / wall, 1),
+        "robot_steps_per_s": round(result.robot_steps / wall),
+        "repeats": repeats,
+        "envs": [
+            {"name": r.name, "success_rate": r.success_rate, "robot_steps": r.robot_steps, "wall_s": round(r.wall_s, 3)}
+            for r in result.layouts
+        ],
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -84,8 +92,12 @@ def main(argv: list[str] | None = None) -> None:
     results = [bench(["policy=apf", *base], args.repeats)]
     if args.checkpoint:
         results.append(bench(["policy=checkpoint", f"policy.path={args.checkpoint}", *base], args.repeats))
-    machine = {"cpu": _cpu(), "cores": os.cpu_count(), "python": platform.python_version(),
-               "platform": platform.platform()}
+    machine = {
+        "cpu": _cpu(),
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+    }
     sys.stdout.write(json.dumps({"machine": machine, "results": results}, indent=2) + "\n")
 
 

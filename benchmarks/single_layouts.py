@@ -26,13 +26,20 @@ def main() -> None:
 
     rows = []
     for name in args.layouts:
-        cfg = load_config(["curriculum=single", f"obstacles={name}", f"curriculum.max_rounds={args.rounds}",
-                           *args.overrides])
+        cfg = load_config(
+            ["curriculum=single", f"obstacles={name}", f"curriculum.max_rounds={args.rounds}", *args.overrides]
+        )
         start = time.perf_counter()
         result = train(cfg)
-        row = {"layout": name.upper(), "rounds": result.rounds, "frames": result.frames,
-               "wall_s": round(time.perf_counter() - start, 1), "final": result.final,
-               "mean_success_rate": result.mean_success_rate, "run_id": result.run_id}
+        row = {
+            "layout": name.upper(),
+            "rounds": result.rounds,
+            "frames": result.frames,
+            "wall_s": round(time.perf_counter() - start, 1),
+            "final": result.final,
+            "mean_success_rate": result.mean_success_rate,
+            "run_id": result.run_id,
+        }
         rows.append(row)
         sys.stdout.write(json.dumps(row) + "\n")
         sys.stdout.flush()
@@ -41,8 +48,10 @@ def main() -> None:
     sys.stdout.write("|---" * (len(envs) + 4) + "|\n")
     for row in rows:
         cells = " | ".join(f"{100 * row['final'][e]:.1f}%" for e in envs)
-        sys.stdout.write(f"| {row['layout']} | {cells} | {100 * row['mean_success_rate']:.1f}% | "
-                         f"{row['frames']} | {row['wall_s']} |\n")
+        sys.stdout.write(
+            f"| {row['layout']} | {cells} | {100 * row['mean_success_rate']:.1f}% | "
+            f"{row['frames']} | {row['wall_s']} |\n"
+        )
 
 
 if __name__ == "__main__":

@@ -11,10 +11,10 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
 from fbcl.world.arena import World, cast_rays, sensor_rays
+from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 
 if TYPE_CHECKING:
     from fbcl.agents.dqn import DQNAgent
@@ -31,13 +31,18 @@ class EnvBenchRow:
     floor_step_ms: float
 
     def to_dict(self) -> dict:
-        return {"robots": self.robots, "robot_steps_per_s": self.robot_steps_per_s,
-                "floor_robot_steps_per_s": self.floor_robot_steps_per_s,
-                "env_step_ms": self.env_step_ms, "floor_step_ms": self.floor_step_ms}
+        return {
+            "robots": self.robots,
+            "robot_steps_per_s": self.robot_steps_per_s,
+            "floor_robot_steps_per_s": self.floor_robot_steps_per_s,
+            "env_step_ms": self.env_step_ms,
+            "floor_step_ms": self.floor_step_ms,
+        }
 
 
-def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: int,
-              repeats: int, seed: int = 0) -> EnvBenchRow:
+def bench_env(
+    cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: int, repeats: int, seed: int = 0
+) -> EnvBenchRow:
     """Best-of-``repeats`` robot-steps/s of the env and of its physics floor for one batch size."""
     robot, spec = specs_from_config(cfg, layout)
     world = World(robot, spec, layout, robots, seed=seed)
@@ -71,12 +76,20 @@ def bench_env(cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: 
             best_floor = min(best_floor, time.perf_counter() - start)
     finally:
         env.close()
-    row = EnvBenchRow(robots=robots, robot_steps_per_s=robots * steps / best_env,
-                      floor_robot_steps_per_s=robots * steps / best_floor,
-                      env_step_ms=1e3 * best_env / steps, floor_step_ms=1e3 * best_floor / steps)
-    log.info("bench env: %d robots: %.0f robot-steps/s (floor %.0f, %.0f%%)", robots,
-             row.robot_steps_per_s, row.floor_robot_steps_per_s,
-             100 * row.robot_steps_per_s / row.floor_robot_steps_per_s)
+    row = EnvBenchRow(
+        robots=robots,
+        robot_steps_per_s=robots * steps / best_env,
+        floor_robot_steps_per_s=robots * steps / best_floor,
+        env_step_ms=1e3 * best_env / steps,
+        floor_step_ms=1e3 * best_floor / steps,
+    )
+    log.info(
+        "bench env: %d robots: %.0f robot-steps/s (floor %.0f, %.0f%%)",
+        robots,
+        row.robot_steps_per_s,
+        row.floor_robot_steps_per_s,
+        100 * row.robot_steps_per_s / row.floor_robot_steps_per_s,
+    )
     return row
 
 

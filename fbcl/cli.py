@@ -38,8 +38,11 @@ def _usage() -> str:
         lines.append(f"  {name:<10} {summary}")
         for verb, text in (verbs or {}).items():
             lines.append(f"    {verb:<12} {text}")
-    lines += ["", ("Overrides are Hydra's: `fbcl train curriculum.p_success=0.95 seed=3`, "
-                   "`fbcl train -m seed=0,1,2`."), "`fbcl <command> --help` lists the config groups."]
+    lines += [
+        "",
+        ("Overrides are Hydra's: `fbcl train curriculum.p_success=0.95 seed=3`, `fbcl train -m seed=0,1,2`."),
+        "`fbcl <command> --help` lists the config groups.",
+    ]
     return "\n".join(lines)
 
 
@@ -121,8 +124,10 @@ def main(argv: list[str] | None = None) -> None:
             verb = rest.pop(0)
         elif not rest or not rest[0].startswith("-"):
             given = rest[0] if rest else None
-            sys.stderr.write(f"fbcl {command}: {'unknown verb ' + repr(given) if given else 'a verb is needed'}; "
-                             f"verbs: {', '.join(verbs)}\n")
+            sys.stderr.write(
+                f"fbcl {command}: {'unknown verb ' + repr(given) if given else 'a verb is needed'}; "
+                f"verbs: {', '.join(verbs)}\n"
+            )
             raise SystemExit(2)
     _run_hydra(command, module, verb, rest)
 

@@ -72,6 +72,12 @@ def save_figure(fig: Any, path: str | Path, *, dpi: float | None = None, **savef
 
 def legend_below(ax: Any, *, offset: float = 0.06, ncol: int = 5, fontsize: float = 7) -> None:
     """The axes' legend centred below it (hiding neither the arena's starts nor its obstacles)."""
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -offset), ncol=ncol, fontsize=fontsize, frameon=False,
-              handletextpad=0.3, columnspacing=1.0)
-
+    ax.legend(
+        loc="upper center",
+        bbox_to_anchor=(0.5, -offset),
+        ncol=ncol,
+        fontsize=fontsize,
+        frameon=False,
+        handletextpad=0.3,
+        columnspacing=1.0,
+    )

@@ -22,8 +22,7 @@ class Progress:
         if sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=self.total, desc=label, unit=unit, unit_scale=True, leave=False,
-                            dynamic_ncols=True)
+            self.bar = tqdm(total=self.total, desc=label, unit=unit, unit_scale=True, leave=False, dynamic_ncols=True)
 
     def update(self, n: int, **info: Any) -> None:
         self.done += n
@@ -31,8 +30,9 @@ class Progress:
         if self.bar is not None:
             self.bar.update(n)
             if info:
-                self.bar.set_postfix({k: f"{v:.3g}" if isinstance(v, float) else v for k, v in info.items()},
-                                     refresh=False)
+                self.bar.set_postfix(
+                    {k: f"{v:.3g}" if isinstance(v, float) else v for k, v in info.items()}, refresh=False
+                )
             return
         now = time.perf_counter()
         if now - self.last_log >= self.log_every_s or self.done >= self.total:
@@ -44,8 +44,10 @@ class Progress:
         rate = self.done / elapsed if elapsed > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
         extra = " ".join(f"{k}={v:.3g}" if isinstance(v, float) else f"{k}={v}" for k, v in self.info.items())
-        return (f"{self.label}: {self.done}/{self.total} {self.unit} ({100 * self.done / max(self.total, 1):.0f}%) "
-                f"{rate:.0f} {self.unit}/s, ETA {eta:.0f} s {extra}").rstrip()
+        return (
+            f"{self.label}: {self.done}/{self.total} {self.unit} ({100 * self.done / max(self.total, 1):.0f}%) "
+            f"{rate:.0f} {self.unit}/s, ETA {eta:.0f} s {extra}"
+        ).rstrip()
 
     def close(self) -> None:
         if self.bar is not None:

@@ -68,8 +68,14 @@ def world_factory(robot, world_spec):
     """Build worlds and close them after the test."""
     made: list[World] = []
 
-    def factory(*obstacles: dict, num_robots: int = 1, spec: WorldSpec | None = None,
-                seed: int = 0, layout: Layout | None = None, **layout_extra) -> World:
+    def factory(
+        *obstacles: dict,
+        num_robots: int = 1,
+        spec: WorldSpec | None = None,
+        seed: int = 0,
+        layout: Layout | None = None,
+        **layout_extra,
+    ) -> World:
         layout = layout if layout is not None else make_layout(*obstacles, **layout_extra)
         world = World(robot, spec or world_spec, layout, num_robots, seed=seed)
         made.append(world)

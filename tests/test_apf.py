@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import make_layout
+
 from fbcl.agents.apf import ActionRoles, ApfPolicy
 from fbcl.agents.policy import policy_from_config
 from fbcl.config.loader import load_config
@@ -42,8 +42,14 @@ def apf(robot) -> ApfPolicy:
 def test_roles_come_from_wheel_speeds(robot):
     roles = ActionRoles.from_robot(robot)
     # OR drives only the right wheel, so it arcs left; OL arcs right.
-    assert (roles.fast, roles.slow, roles.spin_right, roles.spin_left, roles.arc_left, roles.arc_right) == \
-        (FF, SF, TR, TL, OR, OL)
+    assert (roles.fast, roles.slow, roles.spin_right, roles.spin_left, roles.arc_left, roles.arc_right) == (
+        FF,
+        SF,
+        TR,
+        TL,
+        OR,
+        OL,
+    )
 
 
 @pytest.mark.parametrize("theta, action", [(0.0, FF), (0.5, OR), (-0.5, OL), (2.5, TL), (-2.5, TR)])
@@ -104,17 +110,25 @@ def test_reaches_the_goal_from_everywhere_in_an_empty_arena(base_cfg, apf):
 def _grid(gap: float, r: float = 0.025, lo: float = 0.4, hi: float = 1.6, name: str = "GRID") -> Layout:
     pitch = 2 * r + gap
     centres = np.arange(lo, hi + 1e-9, pitch)
-    obstacles = [{"type": "circle", "x": float(x), "y": float(y), "radius": r}
-                 for x in centres for y in centres if math.hypot(x - 1, y - 1) > 0.1 + r + 0.05]
+    obstacles = [
+        {"type": "circle", "x": float(x), "y": float(y), "radius": r}
+        for x in centres
+        for y in centres
+        if math.hypot(x - 1, y - 1) > 0.1 + r + 0.05
+    ]
     return make_layout(*obstacles, name=name)
 
 
 def test_stuck_more_in_a_dense_layout_than_a_sparse_one(base_cfg, apf):
     """The paper's pattern: APF does well among scattered obstacles and falls into local minima
     (immobile or timeout, not collisions) in a tight grid."""
-    sparse = make_layout(*({"type": "circle", "x": x, "y": y, "radius": 0.025}
-                           for x, y in ((0.5, 0.7), (1.4, 0.5), (0.6, 1.5), (1.5, 1.3), (1.0, 0.45))),
-                         name="SPARSE")
+    sparse = make_layout(
+        *(
+            {"type": "circle", "x": x, "y": y, "radius": 0.025}
+            for x, y in ((0.5, 0.7), (1.4, 0.5), (0.6, 1.5), (1.5, 1.3), (1.0, 0.45))
+        ),
+        name="SPARSE",
+    )
     dense = _grid(0.09, name="DENSE")
     protocol = load_config(["validation.starts.per_side=6"]).validation  # 24 starts on the square
     results = {}

@@ -33,8 +33,16 @@ def test_typo_in_override_fails_at_compose(tmp_path, fbcl_cli):
 
 def test_bench_env_writes_the_contract(tmp_path, fbcl_cli):
     out = tmp_path / "bench.json"
-    result = fbcl_cli("bench", "env", "bench.robots=[1,4]", "bench.steps=5", "bench.repeats=1",
-                      f"out={out}", f"hydra.run.dir={tmp_path}/h", cwd=tmp_path)
+    result = fbcl_cli(
+        "bench",
+        "env",
+        "bench.robots=[1,4]",
+        "bench.steps=5",
+        "bench.repeats=1",
+        f"out={out}",
+        f"hydra.run.dir={tmp_path}/h",
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     payload = json.loads(out.read_text())
     assert [r["robots"] for r in payload["results"]] == [1, 4]

@@ -10,8 +10,7 @@ import yaml
 from omegaconf import OmegaConf
 from omegaconf.errors import ConfigKeyError, ValidationError
 
-from fbcl.config.curriculum import (KINDS, CurriculumConfig, canonical_layout_name,
-                                    validate_curriculum_config)
+from fbcl.config.curriculum import KINDS, CurriculumConfig, canonical_layout_name, validate_curriculum_config
 from fbcl.config.loader import conf_dir, load_config
 from fbcl.errors import ConfigError
 
@@ -41,7 +40,7 @@ def test_yaml_matches_schema_and_validates(kind):
 def test_every_yaml_value_is_commented(kind):
     lines = FILES[kind].read_text().splitlines()
     for i, line in enumerate(lines):
-        if line and not line.startswith((" ", "#")):   # a top-level key
+        if line and not line.startswith((" ", "#")):  # a top-level key
             assert "#" in line or lines[i - 1].startswith("#"), f"{FILES[kind].name}: {line!r} has no comment"
 
 
@@ -69,37 +68,52 @@ def cfg(**kw):
     return CurriculumConfig(**kw)
 
 
-@pytest.mark.parametrize("kw, suite, known, words", [
-    (dict(p_success=0.0), SUITE, None, ["curriculum.p_success", "0.0", "(0, 1]"]),
-    (dict(p_success=1.01), SUITE, None, ["curriculum.p_success", "1.01", "(0, 1]"]),
-    (dict(p_success=-0.5), SUITE, None, ["curriculum.p_success", "(0, 1]"]),
-    (dict(p_success=True), SUITE, None, ["curriculum.p_success", "True"]),
-    (dict(p_success=float("nan")), SUITE, None, ["curriculum.p_success"]),
-    (dict(n_train=0), SUITE, None, ["curriculum.n_train", "0", ">= 1"]),
-    (dict(n_train=2.5), SUITE, None, ["curriculum.n_train", "2.5"]),
-    (dict(kind="curious"), SUITE, None, ["curriculum.kind", "'curious'", "feedback", "fixed", "single"]),
-    (dict(max_rounds=0), SUITE, None, ["curriculum.max_rounds", "0", ">= 1", "null"]),
-    (dict(max_frames=-10), SUITE, None, ["curriculum.max_frames", "-10"]),
-    (dict(max_wall_s=0.0), SUITE, None, ["curriculum.max_wall_s", "0.0", "> 0"]),
-    (dict(), [], None, ["validation.envs", "empty"]),
-    (dict(), None, None, ["validation.envs", "empty"]),
-    (dict(), ["v1", "V1"], None, ["validation.envs", "V1", "more than once"]),
-    (dict(), "v1", None, ["validation.envs", "list"]),
-    (dict(kind="fixed"), SUITE, None, ["curriculum.layouts", "kind=fixed", "[t1,t2,t3,t4]"]),
-    (dict(kind="fixed", layouts=["t1", "t9"]), SUITE, {"t1", "t2"},
-     ["curriculum.layouts[1]", "'t9'", "does not exist", "t1", "t2"]),
-    (dict(kind="fixed", layouts=["t1", "runs/nowhere/T2.yaml"]), SUITE, {"t1"},
-     ["curriculum.layouts[1]", "runs/nowhere/T2.yaml"]),
-    (dict(kind="fixed", layouts=["t1", ""]), SUITE, None, ["curriculum.layouts[1]"]),
-    (dict(initial="t7"), SUITE, {"t1"}, ["curriculum.initial", "'t7'", "does not exist"]),
-    (dict(kind="single", layouts=["t1", "t2"]), SUITE, None, ["curriculum.layouts", "kind=single", "one layout"]),
-    (dict(layouts=["t2"]), SUITE, None, ["curriculum.layouts", "kind=fixed or single"]),
-    (dict(rounds_per_layout=3), SUITE, None, ["curriculum.rounds_per_layout", "kind=fixed", "'feedback'"]),
-    (dict(kind="fixed", layouts=["t1"], rounds_per_layout=0), SUITE, None,
-     ["curriculum.rounds_per_layout", "0", ">= 1"]),
-    (dict(restart_exploration="yes"), SUITE, None, ["curriculum.restart_exploration", "'yes'"]),
-    (dict(initial=""), SUITE, None, ["curriculum.initial"]),
-])
+@pytest.mark.parametrize(
+    "kw, suite, known, words",
+    [
+        (dict(p_success=0.0), SUITE, None, ["curriculum.p_success", "0.0", "(0, 1]"]),
+        (dict(p_success=1.01), SUITE, None, ["curriculum.p_success", "1.01", "(0, 1]"]),
+        (dict(p_success=-0.5), SUITE, None, ["curriculum.p_success", "(0, 1]"]),
+        (dict(p_success=True), SUITE, None, ["curriculum.p_success", "True"]),
+        (dict(p_success=float("nan")), SUITE, None, ["curriculum.p_success"]),
+        (dict(n_train=0), SUITE, None, ["curriculum.n_train", "0", ">= 1"]),
+        (dict(n_train=2.5), SUITE, None, ["curriculum.n_train", "2.5"]),
+        (dict(kind="curious"), SUITE, None, ["curriculum.kind", "'curious'", "feedback", "fixed", "single"]),
+        (dict(max_rounds=0), SUITE, None, ["curriculum.max_rounds", "0", ">= 1", "null"]),
+        (dict(max_frames=-10), SUITE, None, ["curriculum.max_frames", "-10"]),
+        (dict(max_wall_s=0.0), SUITE, None, ["curriculum.max_wall_s", "0.0", "> 0"]),
+        (dict(), [], None, ["validation.envs", "empty"]),
+        (dict(), None, None, ["validation.envs", "empty"]),
+        (dict(), ["v1", "V1"], None, ["validation.envs", "V1", "more than once"]),
+        (dict(), "v1", None, ["validation.envs", "list"]),
+        (dict(kind="fixed"), SUITE, None, ["curriculum.layouts", "kind=fixed", "[t1,t2,t3,t4]"]),
+        (
+            dict(kind="fixed", layouts=["t1", "t9"]),
+            SUITE,
+            {"t1", "t2"},
+            ["curriculum.layouts[1]", "'t9'", "does not exist", "t1", "t2"],
+        ),
+        (
+            dict(kind="fixed", layouts=["t1", "runs/nowhere/T2.yaml"]),
+            SUITE,
+            {"t1"},
+            ["curriculum.layouts[1]", "runs/nowhere/T2.yaml"],
+        ),
+        (dict(kind="fixed", layouts=["t1", ""]), SUITE, None, ["curriculum.layouts[1]"]),
+        (dict(initial="t7"), SUITE, {"t1"}, ["curriculum.initial", "'t7'", "does not exist"]),
+        (dict(kind="single", layouts=["t1", "t2"]), SUITE, None, ["curriculum.layouts", "kind=single", "one layout"]),
+        (dict(layouts=["t2"]), SUITE, None, ["curriculum.layouts", "kind=fixed or single"]),
+        (dict(rounds_per_layout=3), SUITE, None, ["curriculum.rounds_per_layout", "kind=fixed", "'feedback'"]),
+        (
+            dict(kind="fixed", layouts=["t1"], rounds_per_layout=0),
+            SUITE,
+            None,
+            ["curriculum.rounds_per_layout", "0", ">= 1"],
+        ),
+        (dict(restart_exploration="yes"), SUITE, None, ["curriculum.restart_exploration", "'yes'"]),
+        (dict(initial=""), SUITE, None, ["curriculum.initial"]),
+    ],
+)
 def test_bad_config(kw, suite, known, words):
     with pytest.raises(ConfigError) as err:
         validate_curriculum_config(cfg(**kw), suite, known_layouts=known)
@@ -117,8 +131,7 @@ def test_mapping_input_unknown_key_and_missing_node():
 def test_known_layouts_case_insensitive_and_files(tmp_path):
     f = tmp_path / "T2.yaml"
     f.write_text("name: T2\nobstacles: []\n")
-    ok = validate_curriculum_config(cfg(kind="fixed", layouts=["T1", str(f), "t3"]), SUITE,
-                                    known_layouts={"t1", "T3"})
+    ok = validate_curriculum_config(cfg(kind="fixed", layouts=["T1", str(f), "t3"]), SUITE, known_layouts={"t1", "T3"})
     assert ok.layouts == ["T1", str(f), "t3"]
     validate_curriculum_config({"kind": "feedback", "initial": "T1"}, ["V1"], known_layouts=["t1"])
 
@@ -128,7 +141,8 @@ def test_defaults_from_partial_mapping():
     assert ok == CurriculumConfig(kind="single")
 
 
-@pytest.mark.parametrize("ref, name", [("v3", "V3"), ("T2", "T2"), ("out/run/t2.yaml", "T2"),
-                                       ("x.yml", "X"), (" v1 ", "V1")])
+@pytest.mark.parametrize(
+    "ref, name", [("v3", "V3"), ("T2", "T2"), ("out/run/t2.yaml", "T2"), ("x.yml", "X"), (" v1 ", "V1")]
+)
 def test_canonical_layout_name(ref, name):
     assert canonical_layout_name(ref) == name

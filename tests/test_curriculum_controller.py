@@ -9,9 +9,17 @@ import sys
 
 import pytest
 
-from fbcl.curriculum import (ACTIONS, CurriculumConfig, CurriculumController, Decision,
-                             derive_layout_seed, furthest_round, passes, play_in_order,
-                             validation_progress)
+from fbcl.curriculum import (
+    ACTIONS,
+    CurriculumConfig,
+    CurriculumController,
+    Decision,
+    derive_layout_seed,
+    furthest_round,
+    passes,
+    play_in_order,
+    validation_progress,
+)
 
 SUITE = ["v1", "v2", "v3", "v4"]
 P = 0.99
@@ -40,11 +48,11 @@ def run_script(ctrl, script, frames_per_round=100, wall_per_round=10.0):
 
 FIG2 = [
     # (validated, action, failed, training_env, next, id_train, id_val)
-    (rates(0.923), "new_env", "V1", "T1", "T2", 1, 1),                     # TE(1): fails V1
-    (rates(0.998, 0.975), "new_env", "V2", "T2", "T3", 2, 2),              # TE(2): V1 ok, V2 new fail
-    (rates(1.0, 0.993, 0.90), "new_env", "V3", "T3", "T4", 3, 3),          # TE(3): V3 new fail
-    (rates(1.0, 0.95), "retrain", "V2", "T4", "T4", 4, 2),                 # Fig. 2 row 4: passed before
-    (rates(1.0, 1.0, 1.0, 0.995), "done", None, "T4", None, 4, 4),         # TE(4): all pass
+    (rates(0.923), "new_env", "V1", "T1", "T2", 1, 1),  # TE(1): fails V1
+    (rates(0.998, 0.975), "new_env", "V2", "T2", "T3", 2, 2),  # TE(2): V1 ok, V2 new fail
+    (rates(1.0, 0.993, 0.90), "new_env", "V3", "T3", "T4", 3, 3),  # TE(3): V3 new fail
+    (rates(1.0, 0.95), "retrain", "V2", "T4", "T4", 4, 2),  # Fig. 2 row 4: passed before
+    (rates(1.0, 1.0, 1.0, 0.995), "done", None, "T4", None, 4, 4),  # TE(4): all pass
 ]
 
 
@@ -53,8 +61,15 @@ def test_fig2_sequence():
     for k, (validated, action, failed, train, nxt, id_train, id_val) in enumerate(FIG2, start=1):
         assert ctrl.current_training_env == train
         d = ctrl.decide(validated, frames=1000 * k, wall_s=60.0 * k)
-        assert (d.round, d.action, d.failed_env, d.training_env, d.next_training_env, d.id_train, d.id_val) \
-            == (k, action, failed, train, nxt, id_train, id_val), d.reason
+        assert (d.round, d.action, d.failed_env, d.training_env, d.next_training_env, d.id_train, d.id_val) == (
+            k,
+            action,
+            failed,
+            train,
+            nxt,
+            id_train,
+            id_val,
+        ), d.reason
         if action == "new_env":
             assert d.layout.parent == failed
             assert d.layout.seed == derive_layout_seed(7, k)
@@ -70,8 +85,8 @@ def test_fig2_sequence():
 
 def test_previously_passed_env_fails_later_retrains():
     ctrl = make()
-    assert ctrl.decide(rates(1.0, 0.5), 10, 1.0).action == "new_env"   # V1 passed, V2 new fail
-    d = ctrl.decide(rates(0.98), 20, 2.0)                              # V1 passed before, now fails
+    assert ctrl.decide(rates(1.0, 0.5), 10, 1.0).action == "new_env"  # V1 passed, V2 new fail
+    d = ctrl.decide(rates(0.98), 20, 2.0)  # V1 passed before, now fails
     assert d.action == "retrain" and d.failed_env == "V1"
     assert d.next_training_env == d.training_env == "T2"
     assert "passed in an earlier round" in d.reason
@@ -82,12 +97,12 @@ def test_passed_before_means_any_earlier_round_not_pseudocode_id_val():
     # Read literally, Algorithm 1 sets id_val <- 1 on round 2's retrain and, in round 3, calls V3
     # "not passed before" (id_val = 2 is not > 3): new_env. fbcl keeps every pass: V3 passed in round 1.
     ctrl = make()
-    assert ctrl.decide(rates(1.0, 1.0, 1.0, 0.2), 10, 1.0).action == "new_env"   # V4 new -> T2
-    assert ctrl.decide(rates(0.5), 20, 2.0).action == "retrain"                  # V1 passed in round 1
+    assert ctrl.decide(rates(1.0, 1.0, 1.0, 0.2), 10, 1.0).action == "new_env"  # V4 new -> T2
+    assert ctrl.decide(rates(0.5), 20, 2.0).action == "retrain"  # V1 passed in round 1
     d = ctrl.decide(rates(1.0, 1.0, 0.7), 30, 3.0)
     assert d.action == "retrain" and d.failed_env == "V3" and d.next_training_env == "T2"
     assert ctrl.passed_before == ("V1", "V2", "V3")
-    d = ctrl.decide(rates(1.0, 1.0, 1.0, 0.3), 40, 4.0)                          # V4 never passed
+    d = ctrl.decide(rates(1.0, 1.0, 1.0, 0.3), 40, 4.0)  # V4 never passed
     assert d.action == "new_env" and d.next_training_env == "T3"
 
 
@@ -108,13 +123,17 @@ def test_generated_names_skip_taken_initial():
 
 # -- budgets -------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("cfg, script, frames, wall, key", [
-    (dict(max_rounds=2), [rates(0.5), rates(0.5)], [10, 20], [1, 2], "max_rounds=2"),
-    (dict(max_frames=150), [rates(0.5), rates(1.0, 0.5)], [100, 150], [1, 2], "max_frames=150"),
-    (dict(max_wall_s=30.0), [rates(0.5), rates(1.0, 0.5)], [10, 20], [29.9, 30.0], "max_wall_s=30"),
-    (dict(n_train=2), [rates(0.5), rates(1.0, 0.5)], [10, 20], [1, 2], "n_train=2"),
-    (dict(n_train=1), [rates(0.5)], [10], [1], "n_train=1"),
-])
+
+@pytest.mark.parametrize(
+    "cfg, script, frames, wall, key",
+    [
+        (dict(max_rounds=2), [rates(0.5), rates(0.5)], [10, 20], [1, 2], "max_rounds=2"),
+        (dict(max_frames=150), [rates(0.5), rates(1.0, 0.5)], [100, 150], [1, 2], "max_frames=150"),
+        (dict(max_wall_s=30.0), [rates(0.5), rates(1.0, 0.5)], [10, 20], [29.9, 30.0], "max_wall_s=30"),
+        (dict(n_train=2), [rates(0.5), rates(1.0, 0.5)], [10, 20], [1, 2], "n_train=2"),
+        (dict(n_train=1), [rates(0.5)], [10], [1], "n_train=1"),
+    ],
+)
 def test_budget_ends_run(cfg, script, frames, wall, key):
     ctrl = make(**cfg)
     decisions = [ctrl.decide(v, f, w) for v, f, w in zip(script, frames, wall)]
@@ -122,7 +141,7 @@ def test_budget_ends_run(cfg, script, frames, wall, key):
     last = decisions[-1]
     assert last.action == "budget" and key in last.reason, last.reason
     assert last.next_training_env is None and last.layout is None
-    assert last.failed_env == script[-1][-1][0]       # the round was still validated and recorded
+    assert last.failed_env == script[-1][-1][0]  # the round was still validated and recorded
     assert [v[0] for v in last.validated] == [v[0] for v in script[-1]]
     assert ctrl.is_finished and last.ends_run
     assert len(ctrl.training_layouts) == min(len(script), cfg.get("n_train", 99))
@@ -154,10 +173,11 @@ def test_out_of_budget_mid_round():
     assert ctrl.out_of_budget(99, 59.0) is None
     assert "max_frames=100" in ctrl.out_of_budget(100, 0.0)
     assert "max_wall_s=60" in ctrl.out_of_budget(0, 60.0)
-    assert make(max_wall_s=None).out_of_budget(10**12, 1e9) is None   # null = unlimited
+    assert make(max_wall_s=None).out_of_budget(10**12, 1e9) is None  # null = unlimited
 
 
 # -- single and fixed ----------------------------------------------------------------------------
+
 
 def test_single_retrains_until_max_rounds():
     ctrl = make(kind="single", max_rounds=3, obstacles="t4")
@@ -187,10 +207,10 @@ FIXED = ["t1", "t2", "t3"]
 def test_fixed_feedback_mode():
     ctrl = make(kind="fixed", layouts=FIXED)
     script = [
-        (rates(0.5), "advance", "T1", "T2"),                 # V1 never passed: next listed
-        (rates(1.0, 0.5), "advance", "T2", "T3"),            # V2 never passed: next listed
-        (rates(0.5), "retrain", "T3", "T3"),                 # V1 passed before: retrain
-        (rates(1.0, 1.0, 0.5), "retrain", "T3", "T3"),       # new failure but no layout left
+        (rates(0.5), "advance", "T1", "T2"),  # V1 never passed: next listed
+        (rates(1.0, 0.5), "advance", "T2", "T3"),  # V2 never passed: next listed
+        (rates(0.5), "retrain", "T3", "T3"),  # V1 passed before: retrain
+        (rates(1.0, 1.0, 0.5), "retrain", "T3", "T3"),  # new failure but no layout left
         (rates(1, 1, 1, 1), "done", "T3", None),
     ]
     for k, (v, action, train, nxt) in enumerate(script, 1):
@@ -202,10 +222,15 @@ def test_fixed_feedback_mode():
 
 def test_fixed_schedule_mode():
     ctrl = make(kind="fixed", layouts=FIXED, rounds_per_layout=2)
-    acts = [(d.action, d.training_env) for d in
-            (ctrl.decide(rates(0.5), k, k) for k in range(1, 7))]
-    assert acts == [("retrain", "T1"), ("advance", "T1"), ("retrain", "T2"), ("advance", "T2"),
-                    ("retrain", "T3"), ("retrain", "T3")]
+    acts = [(d.action, d.training_env) for d in (ctrl.decide(rates(0.5), k, k) for k in range(1, 7))]
+    assert acts == [
+        ("retrain", "T1"),
+        ("advance", "T1"),
+        ("retrain", "T2"),
+        ("advance", "T2"),
+        ("retrain", "T3"),
+        ("retrain", "T3"),
+    ]
 
 
 def test_fixed_advance_past_n_train_is_budget():
@@ -224,22 +249,32 @@ def test_fixed_accepts_layout_files():
 # -- the decision record -------------------------------------------------------------------------
 
 RECORD_TYPES = {
-    "round": int, "id_train": int, "id_val": int, "training_env": str, "validated": list,
-    "p_success": float, "action": str, "failed_env": (str, type(None)),
-    "next_training_env": (str, type(None)), "layout": (dict, type(None)), "reason": str,
+    "round": int,
+    "id_train": int,
+    "id_val": int,
+    "training_env": str,
+    "validated": list,
+    "p_success": float,
+    "action": str,
+    "failed_env": (str, type(None)),
+    "next_training_env": (str, type(None)),
+    "layout": (dict, type(None)),
+    "reason": str,
 }
 
 
 def test_record_schema_every_action():
     decisions = []
-    for cfg, script in [({}, [rates(0.5), rates(1.0, 0.5), rates(0.5), rates(1, 1, 1, 1)]),
-                        (dict(kind="fixed", layouts=FIXED), [rates(0.5)]),
-                        (dict(max_rounds=1), [rates(0.5)])]:
+    for cfg, script in [
+        ({}, [rates(0.5), rates(1.0, 0.5), rates(0.5), rates(1, 1, 1, 1)]),
+        (dict(kind="fixed", layouts=FIXED), [rates(0.5)]),
+        (dict(max_rounds=1), [rates(0.5)]),
+    ]:
         decisions += run_script(make(**cfg), script)
     assert {d.action for d in decisions} == set(ACTIONS)
     for d in decisions:
         rec = d.to_record()
-        assert list(rec) == list(RECORD_TYPES)          # exactly these keys, in this order
+        assert list(rec) == list(RECORD_TYPES)  # exactly these keys, in this order
         for key, typ in RECORD_TYPES.items():
             assert isinstance(rec[key], typ), (key, rec[key])
         assert rec["action"] in ACTIONS and rec["round"] >= 1
@@ -260,9 +295,15 @@ def test_record_example():
     ctrl = make(run_seed=3)
     d = ctrl.decide([("v1", 0.5)], 100, 12.5).with_layout("curriculum/layouts/T2.yaml")
     assert d.to_record() == {
-        "round": 1, "id_train": 1, "id_val": 1, "training_env": "T1",
-        "validated": [{"env": "V1", "success_rate": 0.5}], "p_success": 0.99, "action": "new_env",
-        "failed_env": "V1", "next_training_env": "T2",
+        "round": 1,
+        "id_train": 1,
+        "id_val": 1,
+        "training_env": "T1",
+        "validated": [{"env": "V1", "success_rate": 0.5}],
+        "p_success": 0.99,
+        "action": "new_env",
+        "failed_env": "V1",
+        "next_training_env": "T2",
         "layout": {"parent": "V1", "seed": derive_layout_seed(3, 1), "path": "curriculum/layouts/T2.yaml"},
         "reason": d.reason,
     }
@@ -281,7 +322,7 @@ def test_attach_layout_and_with_layout():
     assert r.action == "new_env"
     ctrl2 = make()
     ctrl2.decide(rates(1, 0.5), 1, 1)
-    ctrl2.decide(rates(0.5), 2, 2)   # retrain
+    ctrl2.decide(rates(0.5), 2, 2)  # retrain
     with pytest.raises(ValueError, match="not new_env"):
         ctrl2.attach_layout("x.yaml")
     with pytest.raises(ValueError, match="only a new_env"):
@@ -290,14 +331,18 @@ def test_attach_layout_and_with_layout():
 
 # -- validated input -----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("validated, message", [
-    ([], "no validation results"),
-    ([("V2", 0.5)], "suite order"),
-    ([("V1", 0.5), ("V2", 1.0)], "stop at the first failure"),
-    ([("V1", 1.0), ("V2", 1.0)], "play must go on to V3"),
-    ([("V1", 1.5)], r"in \[0, 1\]"),
-    ([("V1", float("nan"))], r"in \[0, 1\]"),
-])
+
+@pytest.mark.parametrize(
+    "validated, message",
+    [
+        ([], "no validation results"),
+        ([("V2", 0.5)], "suite order"),
+        ([("V1", 0.5), ("V2", 1.0)], "stop at the first failure"),
+        ([("V1", 1.0), ("V2", 1.0)], "play must go on to V3"),
+        ([("V1", 1.5)], r"in \[0, 1\]"),
+        ([("V1", float("nan"))], r"in \[0, 1\]"),
+    ],
+)
 def test_bad_validated(validated, message):
     with pytest.raises(ValueError, match=message):
         make().decide(validated, 1, 1.0)
@@ -315,14 +360,21 @@ def test_counters_must_not_go_back():
         ctrl.decide(rates(0.5), 99, 11.0)
     with pytest.raises(ValueError, match="wall_s"):
         ctrl.decide(rates(0.5), 100, 9.0)
-    assert ctrl.round == 1   # a refused call changes nothing
+    assert ctrl.round == 1  # a refused call changes nothing
 
 
 # -- play_in_order -------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("values, expected_len", [
-    ([1.0, 1.0, 1.0], 3), ([0.5, 1.0, 1.0], 1), ([1.0, 0.98, 1.0], 2), ([1.0, 1.0, 0.0], 3),
-])
+
+@pytest.mark.parametrize(
+    "values, expected_len",
+    [
+        ([1.0, 1.0, 1.0], 3),
+        ([0.5, 1.0, 1.0], 1),
+        ([1.0, 0.98, 1.0], 2),
+        ([1.0, 1.0, 0.0], 3),
+    ],
+)
 def test_play_in_order(values, expected_len):
     calls = []
 
@@ -349,8 +401,9 @@ def test_play_rejects_bad_rate():
 
 # -- layout seeds --------------------------------------------------------------------------------
 
+
 def test_derive_layout_seed_pinned_and_spread():
-    assert derive_layout_seed(0, 1) == 885223441       # pinned: changing it changes every run's layouts
+    assert derive_layout_seed(0, 1) == 885223441  # pinned: changing it changes every run's layouts
     seeds = {derive_layout_seed(s, r) for s in range(5) for r in range(1, 21)}
     assert len(seeds) == 100 and all(0 <= s < 2**31 for s in seeds)
     assert derive_layout_seed(-3, 2) == derive_layout_seed(-3, 2)
@@ -358,8 +411,16 @@ def test_derive_layout_seed_pinned_and_spread():
 
 def test_derive_layout_seed_stable_across_processes():
     code = "from fbcl.curriculum import derive_layout_seed as d; print(d(42, 3))"
-    outs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                           env={**os.environ, "PYTHONHASHSEED": h}).stdout.strip() for h in ("1", "2")}
+    outs = {
+        subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ, "PYTHONHASHSEED": h},
+        ).stdout.strip()
+        for h in ("1", "2")
+    }
     assert outs == {str(derive_layout_seed(42, 3))}
 
 
@@ -371,18 +432,26 @@ def test_derive_layout_seed_bad_input(args):
 
 # -- resume --------------------------------------------------------------------------------------
 
-RESUME_SCRIPT = [rates(0.5), rates(1.0, 0.4), rates(0.9), rates(1.0, 1.0, 0.2), rates(1.0, 0.9),
-                 rates(1.0, 1.0, 1.0, 0.3), rates(1, 1, 1, 1)]
+RESUME_SCRIPT = [
+    rates(0.5),
+    rates(1.0, 0.4),
+    rates(0.9),
+    rates(1.0, 1.0, 0.2),
+    rates(1.0, 0.9),
+    rates(1.0, 1.0, 1.0, 0.3),
+    rates(1, 1, 1, 1),
+]
 
 
-@pytest.mark.parametrize("cfg", [{}, dict(kind="fixed", layouts=FIXED, rounds_per_layout=2),
-                                 dict(kind="single", layouts=["t2"])])
+@pytest.mark.parametrize(
+    "cfg", [{}, dict(kind="fixed", layouts=FIXED, rounds_per_layout=2), dict(kind="single", layouts=["t2"])]
+)
 def test_state_dict_resume_is_identical(cfg):
     whole = [d.to_record() for d in run_script(make(**cfg), RESUME_SCRIPT)]
     for cut in range(len(RESUME_SCRIPT)):
         first = make(**cfg)
         run_script(first, RESUME_SCRIPT[:cut])
-        state = json.loads(json.dumps(first.state_dict()))   # through JSON, as a saved file would
+        state = json.loads(json.dumps(first.state_dict()))  # through JSON, as a saved file would
         second = make(**cfg)
         second.load_state_dict(state)
         assert second.state_dict() == first.state_dict()
@@ -410,33 +479,42 @@ def test_load_state_dict_refuses_other_config():
 
 # -- purity --------------------------------------------------------------------------------------
 
+
 def test_import_is_pure():
-    code = ("import sys, fbcl.curriculum; "
-            "print(sorted(m for m in ('torch', 'pybullet', 'mlflow', 'torchrl') if m in sys.modules))")
+    code = (
+        "import sys, fbcl.curriculum; "
+        "print(sorted(m for m in ('torch', 'pybullet', 'mlflow', 'torchrl') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
 
 
 # ----------------------------------------------------------------- the furthest-validated round
-@pytest.mark.parametrize("validated, expected", [
-    ([("V1", 0.5)], (0, 0.5)),
-    ([("V1", 0.99), ("V2", 0.7)], (1, 0.7)),
-    ([("V1", 1.0), ("V2", 0.99), ("V3", 0.989)], (2, 0.989)),
-    ([("V1", 1.0), ("V2", 0.995)], (2, 1.0)),  # all passed (a done round)
-    ([], (0, 1.0)),
-])
+@pytest.mark.parametrize(
+    "validated, expected",
+    [
+        ([("V1", 0.5)], (0, 0.5)),
+        ([("V1", 0.99), ("V2", 0.7)], (1, 0.7)),
+        ([("V1", 1.0), ("V2", 0.99), ("V3", 0.989)], (2, 0.989)),
+        ([("V1", 1.0), ("V2", 0.995)], (2, 1.0)),  # all passed (a done round)
+        ([], (0, 1.0)),
+    ],
+)
 def test_validation_progress_counts_passes_in_order_then_the_first_failure(validated, expected):
     assert validation_progress(validated, 0.99) == expected
 
 
-@pytest.mark.parametrize("rounds, expected", [
-    ([], None),
-    ([(1, [("V1", 0.3)]), (2, [("V1", 0.8)]), (3, [("V1", 0.6)])], 2),
-    # passing more layouts beats a higher rate on an earlier one
-    ([(1, [("V1", 0.99), ("V2", 0.1)]), (2, [("V1", 0.98)])], 1),
-    ([(1, [("V1", 0.99), ("V2", 0.5)]), (2, [("V1", 0.99), ("V2", 0.6)])], 2),
-    # ties go to the later round
-    ([(4, [("V1", 0.5)]), (5, [("V1", 0.5)])], 5),
-])
+@pytest.mark.parametrize(
+    "rounds, expected",
+    [
+        ([], None),
+        ([(1, [("V1", 0.3)]), (2, [("V1", 0.8)]), (3, [("V1", 0.6)])], 2),
+        # passing more layouts beats a higher rate on an earlier one
+        ([(1, [("V1", 0.99), ("V2", 0.1)]), (2, [("V1", 0.98)])], 1),
+        ([(1, [("V1", 0.99), ("V2", 0.5)]), (2, [("V1", 0.99), ("V2", 0.6)])], 2),
+        # ties go to the later round
+        ([(4, [("V1", 0.5)]), (5, [("V1", 0.5)])], 5),
+    ],
+)
 def test_furthest_round(rounds, expected):
     assert furthest_round(rounds, 0.99) == expected

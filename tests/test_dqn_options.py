@@ -26,19 +26,26 @@ def make_agent(*overrides: str) -> DQNAgent:
     return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, SCALE)
 
 
-def collector_batch(rewards: list[list[float]], dones: list[list[bool]], start: int = 0,
-                    terminated: list[list[bool]] | None = None) -> TensorDict:
+def collector_batch(
+    rewards: list[list[float]], dones: list[list[bool]], start: int = 0, terminated: list[list[bool]] | None = None
+) -> TensorDict:
     """A [robots, time] batch whose observation stack at step t is filled with the step number."""
     n, t = len(rewards), len(rewards[0])
     steps = torch.arange(start, start + t, dtype=torch.float32).expand(n, t)
     obs = steps.unsqueeze(-1).expand(n, t, 30).clone()
     done = torch.tensor(dones).unsqueeze(-1)
     term = done.clone() if terminated is None else torch.tensor(terminated).unsqueeze(-1)
-    return TensorDict({
-        STACK_KEY: obs, "action": torch.zeros(n, t, dtype=torch.int64),
-        "next": TensorDict({STACK_KEY: obs + 1, "reward": torch.tensor(rewards).unsqueeze(-1),
-                            "done": done, "terminated": term}, batch_size=[n, t]),
-    }, batch_size=[n, t])
+    return TensorDict(
+        {
+            STACK_KEY: obs,
+            "action": torch.zeros(n, t, dtype=torch.int64),
+            "next": TensorDict(
+                {STACK_KEY: obs + 1, "reward": torch.tensor(rewards).unsqueeze(-1), "done": done, "terminated": term},
+                batch_size=[n, t],
+            ),
+        },
+        batch_size=[n, t],
+    )
 
 
 def test_n_step_sums_rewards_and_points_at_the_observation_n_steps_later():
@@ -69,9 +76,11 @@ def test_n_step_carries_steps_across_batches_and_flushes_shorter_returns():
 
 def test_n_step_stops_at_the_end_of_an_episode():
     # robot 0 terminates at step 1 (a collision); robot 1 is truncated at step 2 (bootstraps)
-    batch = collector_batch([[1.0, -100.0, 7.0, 8.0, 9.0], [1.0, 1.0, 1.0, 5.0, 5.0]],
-                            [[False, True, False, False, False], [False, False, True, False, False]],
-                            terminated=[[False, True, False, False, False], [False] * 5])
+    batch = collector_batch(
+        [[1.0, -100.0, 7.0, 8.0, 9.0], [1.0, 1.0, 1.0, 5.0, 5.0]],
+        [[False, True, False, False, False], [False, False, True, False, False]],
+        terminated=[[False, True, False, False, False], [False] * 5],
+    )
     out = NStepAccumulator(3, GAMMA)(batch)
     assert out["steps_to_next_obs"].squeeze(-1).tolist() == [[2, 1, 3], [3, 2, 1]]
     assert out["next", "reward"][0, 0, 0].item() == pytest.approx(1 + GAMMA * -100)
@@ -105,9 +114,19 @@ def random_transitions(n: int, n_step: int, seed: int = 0) -> TensorDict:
     scale = torch.tensor([2.0, 3.0] + [0.04] * 8).repeat(3)
     obs, nxt = torch.rand(n, 30, generator=gen) * scale, torch.rand(n, 30, generator=gen) * scale
     terminated = torch.rand(n, 1, generator=gen) < 0.3
-    data = {STACK_KEY: obs, "action": torch.randint(0, 6, (n,), generator=gen),
-            "next": TensorDict({STACK_KEY: nxt, "reward": torch.randn(n, 1, generator=gen),
-                                "done": terminated.clone(), "terminated": terminated}, batch_size=[n])}
+    data = {
+        STACK_KEY: obs,
+        "action": torch.randint(0, 6, (n,), generator=gen),
+        "next": TensorDict(
+            {
+                STACK_KEY: nxt,
+                "reward": torch.randn(n, 1, generator=gen),
+                "done": terminated.clone(),
+                "terminated": terminated,
+            },
+            batch_size=[n],
+        ),
+    }
     if n_step > 1:
         data["steps_to_next_obs"] = torch.randint(1, n_step + 1, (n, 1), generator=gen)
     return TensorDict(data, batch_size=[n])
@@ -129,14 +148,17 @@ def reference_loss(agent: DQNAgent, sample: TensorDict) -> torch.Tensor:
     return DQNLoss.forward(agent.loss, sample)["loss"]
 
 
-@pytest.mark.parametrize("options", [
-    [],  # the defaults: double DQN, 5-step, advantage learning 0.9, l2
-    ["agent.double_dqn=false"],
-    ["agent.advantage_learning=0"],
-    ["agent.n_step=1"],
-    ["agent.loss=smooth_l1"],
-    ["agent=paper"],
-])
+@pytest.mark.parametrize(
+    "options",
+    [
+        [],  # the defaults: double DQN, 5-step, advantage learning 0.9, l2
+        ["agent.double_dqn=false"],
+        ["agent.advantage_learning=0"],
+        ["agent.n_step=1"],
+        ["agent.loss=smooth_l1"],
+        ["agent=paper"],
+    ],
+)
 def test_fused_loss_equals_torchrls_dqn_loss_in_value_and_gradient(options):
     torch.manual_seed(0)
     agent = make_agent(*options)
@@ -187,25 +209,36 @@ def test_advantage_learning_widens_the_loss_by_the_target_networks_action_gap():
         assert agent.loss(sample)["loss"].item() == pytest.approx(expected.item(), rel=1e-5)
 
 
-@pytest.mark.parametrize("override, message", [
-    ("agent.advantage_learning=1.0", "agent.advantage_learning"),
-    ("agent.ema_decay=1.0", "agent.ema_decay"),
-    ("agent.advantage_learning=-0.1", "agent.advantage_learning"),
-    ("agent.n_step=0", "agent.n_step"),
-    ("agent.lr_final=0.01", "agent.lr_final"),
-    ("agent.lr_final=0", "agent.lr_final"),
-    ("agent.lr_anneal_frames=0", "agent.lr_anneal_frames"),
-    ("agent.activation=swish", "agent.activation"),
-    ("agent.loss=huber", "agent.loss"),
-    ("agent.frames_per_batch=100", "agent.frames_per_batch"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("agent.advantage_learning=1.0", "agent.advantage_learning"),
+        ("agent.ema_decay=1.0", "agent.ema_decay"),
+        ("agent.advantage_learning=-0.1", "agent.advantage_learning"),
+        ("agent.n_step=0", "agent.n_step"),
+        ("agent.lr_final=0.01", "agent.lr_final"),
+        ("agent.lr_final=0", "agent.lr_final"),
+        ("agent.lr_anneal_frames=0", "agent.lr_anneal_frames"),
+        ("agent.activation=swish", "agent.activation"),
+        ("agent.loss=huber", "agent.loss"),
+        ("agent.frames_per_batch=100", "agent.frames_per_batch"),
+    ],
+)
 def test_bad_options_are_refused(override, message):
     with pytest.raises(ConfigError, match=message):
         make_agent(override)
 
 
-@pytest.mark.parametrize("removed", ["agent.dueling=true", "agent.rehearsal_fraction=0.25", "agent.eps_spread=3",
-                                     "agent.turn_hysteresis=0.2", "agent.target_update=soft"])
+@pytest.mark.parametrize(
+    "removed",
+    [
+        "agent.dueling=true",
+        "agent.rehearsal_fraction=0.25",
+        "agent.eps_spread=3",
+        "agent.turn_hysteresis=0.2",
+        "agent.target_update=soft",
+    ],
+)
 def test_removed_options_fail_at_compose(removed):
     """Options measured worse and deleted (docs/results.md): a typo-proof schema refuses them."""
     with pytest.raises(Exception, match=removed.split("=")[0].split(".")[1]):
@@ -237,8 +270,14 @@ def test_ema_follows_the_online_weights_and_is_what_validation_and_checkpoints_p
 
 
 def test_learning_rate_falls_linearly_to_lr_final_over_its_frames_then_stays():
-    agent = make_agent("agent.lr=1e-3", "agent.lr_final=1e-4", "agent.lr_anneal_frames=16", "agent.n_step=1",
-                       "agent.batch_size=4", "agent.warmup_frames=0")
+    agent = make_agent(
+        "agent.lr=1e-3",
+        "agent.lr_final=1e-4",
+        "agent.lr_anneal_frames=16",
+        "agent.n_step=1",
+        "agent.batch_size=4",
+        "agent.warmup_frames=0",
+    )
     seen = []
     for _ in range(3):
         agent.observe(collector_batch([[1.0] * 4] * 2, [[False] * 4] * 2))  # 8 frames a batch

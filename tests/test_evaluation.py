@@ -7,13 +7,12 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import make_layout
+
 from fbcl.agents.policy import ConstantPolicy, FrameStack, RandomPolicy
 from fbcl.config.loader import load_config
 from fbcl.errors import ConfigError
-from fbcl.evaluation import (RESULT_OUTCOMES, SuiteResult, evaluate_layout, evaluate_suite,
-                             write_figures)
+from fbcl.evaluation import RESULT_OUTCOMES, SuiteResult, evaluate_layout, evaluate_suite, write_figures
 from fbcl.layouts.model import Layout
 
 FF, SF, TR, TL = 0, 1, 2, 3
@@ -63,9 +62,14 @@ def test_each_outcome_is_counted(base_cfg):
 
 
 def test_finished_robots_leave_the_batch(base_cfg):
-    starts = [[0.05, 1.0, math.pi], [0.05, 0.6, math.pi],  # collide at step 1
-              [1.12, 1.0, math.pi], [1.0, 0.88, math.pi / 2],  # goal at step 2
-              [0.3, 1.0, 0.0], [1.0, 1.7, -math.pi / 2]]  # drive to the goal (~ 40 steps)
+    starts = [
+        [0.05, 1.0, math.pi],
+        [0.05, 0.6, math.pi],  # collide at step 1
+        [1.12, 1.0, math.pi],
+        [1.0, 0.88, math.pi / 2],  # goal at step 2
+        [0.3, 1.0, 0.0],
+        [1.0, 1.7, -math.pi / 2],
+    ]  # drive to the goal (~ 40 steps)
     spy = Spy(ConstantPolicy(FF))
     result = evaluate_layout(base_cfg, T1, starts, spy)
     assert spy.sizes[:3] == [6, 4, 2]
@@ -96,8 +100,7 @@ def _tiny_cfg(*overrides: str):
 
 def test_suite_result_matches_the_json_contract(base_cfg):
     cfg = _tiny_cfg("world.max_steps=60")
-    wall = make_layout({"type": "rectangle", "x": 0.6, "y": 1.0, "width": 0.05, "height": 0.6},
-                       name="WALL")
+    wall = make_layout({"type": "rectangle", "x": 0.6, "y": 1.0, "width": 0.05, "height": 0.6}, name="WALL")
     result = evaluate_suite(cfg, RandomPolicy(6, seed=1), [T1, wall])
     payload = json.loads(json.dumps(result.to_dict(), allow_nan=False))
     assert payload["policy"] == "random" and isinstance(payload["wall_s"], float)
@@ -150,12 +153,15 @@ def test_figures_are_written(base_cfg, tmp_path):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("point, kind, nearest", [
-    ((1.30, 1.30), "rectangle_corner", (1.40, 1.40)),   # beyond both half sizes: the corner
-    ((1.50, 1.30), "rectangle_edge", (1.50, 1.40)),     # below the bottom edge
-    ((0.40, 1.50), "circle", (0.45, 1.50)),
-    ((1.98, 0.30), "wall", (2.00, 0.30)),
-])
+@pytest.mark.parametrize(
+    "point, kind, nearest",
+    [
+        ((1.30, 1.30), "rectangle_corner", (1.40, 1.40)),  # beyond both half sizes: the corner
+        ((1.50, 1.30), "rectangle_edge", (1.50, 1.40)),  # below the bottom edge
+        ((0.40, 1.50), "circle", (0.45, 1.50)),
+        ((1.98, 0.30), "wall", (2.00, 0.30)),
+    ],
+)
 def test_nearest_contact_names_the_feature(point, kind, nearest):
     from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
 
@@ -171,30 +177,36 @@ def test_nearest_contact_finds_a_rotated_corner():
     square = {"type": "rectangle", "x": 1.0, "y": 1.0, "width": 0.2, "height": 0.2, "yaw": math.pi / 4}
     obstacles = ObstacleArrays.from_layout(make_layout(square))
     tip = 1.0 + 0.1 * math.sqrt(2)  # the corner on the +x axis after the 45° turn
-    kinds, xy = nearest_contact(np.array([[tip + 0.01, 1.0], [1.0 + 0.1 * math.sqrt(2) / 2 + 0.01, 1.06]]),
-                                obstacles, (2.0, 2.0))
+    kinds, xy = nearest_contact(
+        np.array([[tip + 0.01, 1.0], [1.0 + 0.1 * math.sqrt(2) / 2 + 0.01, 1.06]]), obstacles, (2.0, 2.0)
+    )
     assert [CONTACT_KINDS[k] for k in kinds] == ["rectangle_corner", "rectangle_edge"]
     assert xy[0] == pytest.approx((tip, 1.0), abs=1e-12)
 
 
 # A 20 cm box (corners at 1.4 and 1.6) and a 5 cm post; the goal at (1, 1) stays clear of both.
-SHELF_AND_POST = ({"type": "rectangle", "x": 1.5, "y": 1.5, "width": 0.2, "height": 0.2, "yaw": 0.0},
-                  {"type": "circle", "x": 0.5, "y": 1.5, "radius": 0.05})
+SHELF_AND_POST = (
+    {"type": "rectangle", "x": 1.5, "y": 1.5, "width": 0.2, "height": 0.2, "yaw": 0.0},
+    {"type": "circle", "x": 0.5, "y": 1.5, "radius": 0.05},
+)
 
 
 def test_collisions_say_what_was_hit_where_and_after_which_action(base_cfg):
     layout = make_layout(*SHELF_AND_POST)
     starts = [
-        [1.20, 1.37, 0.0],          # 3 cm below the box's lower-left corner: its side clips the corner
+        [1.20, 1.37, 0.0],  # 3 cm below the box's lower-left corner: its side clips the corner
         [1.50, 1.10, math.pi / 2],  # straight up into the box's bottom edge
-        [0.30, 1.50, 0.0],          # straight at the post
-        [1.80, 0.30, 0.0],          # straight at the right wall
+        [0.30, 1.50, 0.0],  # straight at the post
+        [1.80, 0.30, 0.0],  # straight at the right wall
     ]
     result = evaluate_layout(base_cfg, layout, starts, ConstantPolicy(FF))
     assert result.counts()["collision"] == 4
     detail = result.collisions()
-    assert detail == {"hit": {"circle": 1, "rectangle_edge": 1, "rectangle_corner": 1, "wall": 1},
-                      "body": {"front": 3, "side": 1, "rear": 0}, "last_action": {"FF": 4}}
+    assert detail == {
+        "hit": {"circle": 1, "rectangle_edge": 1, "rectangle_corner": 1, "wall": 1},
+        "body": {"front": 3, "side": 1, "rear": 0},
+        "last_action": {"FF": 4},
+    }
     assert result.to_dict()["collisions"] == detail
 
     from fbcl.commands.validate import collision_table

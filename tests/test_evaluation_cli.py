@@ -31,8 +31,15 @@ def mini_file(tmp_path):
 
 def test_validate_cli_writes_the_json_contract(tmp_path, mini_file, fbcl_cli):
     out = tmp_path / "val.json"
-    proc = fbcl_cli("validate", "policy=apf", "validation.max_starts=8", f"validation.envs=[t1,{mini_file}]",
-                    f"out={out}", f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    proc = fbcl_cli(
+        "validate",
+        "policy=apf",
+        "validation.max_starts=8",
+        f"validation.envs=[t1,{mini_file}]",
+        f"out={out}",
+        f"hydra.run.dir={tmp_path / 'run'}",
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "success_rate" in proc.stdout and "MINI" in proc.stdout
     payload = json.loads(out.read_text())
@@ -52,15 +59,20 @@ def _no_simulation(monkeypatch):
     monkeypatch.setattr(validate, "evaluate_suite", boom)
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (["policy=checkpoint"], r"policy\.path: policy=checkpoint needs a checkpoint"),
-    (["policy=checkpoint", "policy.path=/nonexistent/final.pt"],
-     r"policy\.path: '/nonexistent/final\.pt' is not a file"),
-    (["policy.kind=foo"], r"policy\.kind: 'foo' is not a policy kind; allowed: \['apf', 'checkpoint', 'random'\]"),
-    (["out=results.csv"], r"out: 'results\.csv' must end in \.json"),
-    (["validation.max_steps=0"], r"validation\.max_steps"),
-    (["policy=apf", "policy.apf.influence_distance=-1"], r"policy\.apf\.influence_distance"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["policy=checkpoint"], r"policy\.path: policy=checkpoint needs a checkpoint"),
+        (
+            ["policy=checkpoint", "policy.path=/nonexistent/final.pt"],
+            r"policy\.path: '/nonexistent/final\.pt' is not a file",
+        ),
+        (["policy.kind=foo"], r"policy\.kind: 'foo' is not a policy kind; allowed: \['apf', 'checkpoint', 'random'\]"),
+        (["out=results.csv"], r"out: 'results\.csv' must end in \.json"),
+        (["validation.max_steps=0"], r"validation\.max_steps"),
+        (["policy=apf", "policy.apf.influence_distance=-1"], r"policy\.apf\.influence_distance"),
+    ],
+)
 def test_bad_input_fails_before_any_simulation(monkeypatch, overrides, message):
     _no_simulation(monkeypatch)
     with pytest.raises(ConfigError, match=message):
@@ -89,9 +101,18 @@ def test_checkpoint_policy_goes_through_load_greedy_policy(monkeypatch, tmp_path
 
     monkeypatch.setattr("fbcl.agents.dqn.checkpoint.load_greedy_policy", load_greedy_policy)
     out_dir = tmp_path / "res"
-    payload = validate.run(load_config(["policy=checkpoint", f"policy.path={ckpt}", "validation.envs=[t1]",
-                                        "validation.max_starts=4", "validation.max_steps=10",
-                                        f"out={out_dir}/"]))
+    payload = validate.run(
+        load_config(
+            [
+                "policy=checkpoint",
+                f"policy.path={ckpt}",
+                "validation.envs=[t1]",
+                "validation.max_starts=4",
+                "validation.max_steps=10",
+                f"out={out_dir}/",
+            ]
+        )
+    )
     assert calls == [(str(ckpt), "cpu", 6)]  # the configured robot's six actions
     assert payload["policy"] == "fake-dqn" and payload["envs"][0]["timeout"] == 4
     assert json.loads((out_dir / "validation.json").read_text())["envs"][0]["episodes"] == 4

@@ -33,11 +33,16 @@ LAYOUT = Layout("V1", (Circle(0.5, 0.5, 0.1), Rectangle(1.4, 1.4, 0.2, 0.1, yaw=
 def _history() -> list[SimpleNamespace]:
     """Three rounds shaped like the trainer's RoundRecord (only the fields the figures read)."""
     actions = ["retrain", "new_env", "done"]
-    return [SimpleNamespace(round=r, training_env=f"T{r}", episode_rewards=list(np.linspace(-1, r, 30)),
-                            validated=[{"env": e, "success_rate": 0.3 * r} for e in ENVS[:r]],
-                            decision={"p_success": 0.8, "action": actions[r - 1],
-                                      "next_training_env": f"T{r + 1}" if r < 3 else None})
-            for r in (1, 2, 3)]
+    return [
+        SimpleNamespace(
+            round=r,
+            training_env=f"T{r}",
+            episode_rewards=list(np.linspace(-1, r, 30)),
+            validated=[{"env": e, "success_rate": 0.3 * r} for e in ENVS[:r]],
+            decision={"p_success": 0.8, "action": actions[r - 1], "next_training_env": f"T{r + 1}" if r < 3 else None},
+        )
+        for r in (1, 2, 3)
+    ]
 
 
 def _result(name: str = "V1", n: int = 8) -> LayoutResult:
@@ -46,8 +51,19 @@ def _result(name: str = "V1", n: int = 8) -> LayoutResult:
     ids = [OUTCOMES.index(o) for o in ("goal", "collision", "timeout", "immobile")]
     outcome = np.array([ids[i % 4] for i in range(n)])
     trajectories = [np.linspace(s[:2], (1.0, 1.0), 5).astype(np.float32) for s in starts]
-    return LayoutResult(name=name, layout=LAYOUT, starts=starts, outcome=outcome, steps=np.full(n, 4), wall_s=0.1,
-                        goal=(1.0, 1.0), goal_radius=0.1, size=(2.0, 2.0), max_steps=10, trajectories=trajectories)
+    return LayoutResult(
+        name=name,
+        layout=LAYOUT,
+        starts=starts,
+        outcome=outcome,
+        steps=np.full(n, 4),
+        wall_s=0.1,
+        goal=(1.0, 1.0),
+        goal_radius=0.1,
+        size=(2.0, 2.0),
+        max_steps=10,
+        trajectories=trajectories,
+    )
 
 
 def draw_everything(out: Path) -> dict[str, Figure | Path]:
@@ -63,8 +79,9 @@ def draw_everything(out: Path) -> dict[str, Figure | Path]:
         "empty_curriculum_graph": curriculum_graph([], ENVS),
         "failure_map": failure_map(result),
         "trajectory_figure": trajectory_figure([result], successful_only=False),
-        "rollout_figure": rollout_figure(LAYOUT, result.starts[:3], result.trajectories[:3],
-                                         ["goal", "collision", None], title="rollout"),
+        "rollout_figure": rollout_figure(
+            LAYOUT, result.starts[:3], result.trajectories[:3], ["goal", "collision", None], title="rollout"
+        ),
         "layout_png": render_layout_png(LAYOUT, out / "layout.png", starts=result.starts, moved=[0]),
         "gallery_png": render_gallery([LAYOUT, Layout("T1")], out / "gallery.png", suptitle="gallery"),
     }
@@ -148,11 +165,17 @@ def _pyplot_uses(source: str) -> list[tuple[int, str]]:
             hits += [(node.lineno, a.name) for a in node.names if a.name.startswith("matplotlib.pyplot")]
         elif isinstance(node, ast.ImportFrom):
             module = node.module or ""
-            if module.startswith("matplotlib.pyplot") or (module == "matplotlib"
-                                                          and any(a.name == "pyplot" for a in node.names)):
+            if module.startswith("matplotlib.pyplot") or (
+                module == "matplotlib" and any(a.name == "pyplot" for a in node.names)
+            ):
                 hits.append((node.lineno, f"from {module} import ..."))
-        elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "use"
-              and isinstance(node.func.value, ast.Name) and node.func.value.id in {"matplotlib", "mpl"}):
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr == "use"
+            and isinstance(node.func.value, ast.Name)
+            and node.func.value.id in {"matplotlib", "mpl"}
+        ):
             hits.append((node.lineno, "matplotlib.use"))
     return hits
 
@@ -160,10 +183,16 @@ def _pyplot_uses(source: str) -> list[tuple[int, str]]:
 def test_no_fbcl_source_touches_pyplot():
     """Also catches imports inside functions, which importing the modules does not run."""
     sample = "def f():\n    import matplotlib.pyplot as plt\n    from matplotlib import pyplot\n    matplotlib.use(1)\n"
-    assert [what for _, what in _pyplot_uses(sample)] == ["matplotlib.pyplot", "from matplotlib import ...",
-                                                          "matplotlib.use"]
-    offenders = [f"{path.relative_to(FBCL.parent)}:{line}: {what}" for path in sorted(FBCL.rglob("*.py"))
-                 for line, what in _pyplot_uses(path.read_text())]
+    assert [what for _, what in _pyplot_uses(sample)] == [
+        "matplotlib.pyplot",
+        "from matplotlib import ...",
+        "matplotlib.use",
+    ]
+    offenders = [
+        f"{path.relative_to(FBCL.parent)}:{line}: {what}"
+        for path in sorted(FBCL.rglob("*.py"))
+        for line, what in _pyplot_uses(path.read_text())
+    ]
     assert not offenders
 
 
@@ -185,6 +214,7 @@ assert "matplotlib.figure" in sys.modules
 assert "matplotlib.pyplot" not in sys.modules, "matplotlib.pyplot was imported"
 print("ok")
 """
-    done = subprocess.run([sys.executable, "-c", script], check=False, capture_output=True, text=True, timeout=300,
-                          cwd=FBCL.parent)
+    done = subprocess.run(
+        [sys.executable, "-c", script], check=False, capture_output=True, text=True, timeout=300, cwd=FBCL.parent
+    )
     assert done.returncode == 0 and done.stdout.strip().endswith("ok"), done.stderr[-3000:]

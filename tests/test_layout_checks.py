@@ -21,6 +21,7 @@ def lay(*obstacles, **extra) -> Layout:
 
 def _sampled_gap(a, b, n=400) -> float:
     """Brute force: distance between boundary samples (an upper bound that converges to the gap)."""
+
     def boundary(o):
         t = np.linspace(0, 2 * math.pi, n, endpoint=False)
         if isinstance(o, Circle):
@@ -28,6 +29,7 @@ def _sampled_gap(a, b, n=400) -> float:
         c = np.asarray(o.corners())
         s = np.linspace(0, 1, n // 4, endpoint=False)[:, None]
         return np.vstack([c[i] + (c[(i + 1) % 4] - c[i]) * s for i in range(4)])
+
     pa, pb = boundary(a), boundary(b)
     return float(np.sqrt(((pa[:, None, :] - pb[None, :, :]) ** 2).sum(-1)).min())
 
@@ -38,8 +40,7 @@ def test_gap_circles_and_axis_rectangles_exact():
     assert obstacle_gap(Circle(0, 0, 0.1), Circle(0.15, 0, 0.1)) == pytest.approx(-0.05)
     assert obstacle_gap(Circle(0, 0, 0.1), Rectangle(0.5, 0, 0.2, 0.2)) == pytest.approx(0.3)
     # corner region: distance to the corner point
-    assert obstacle_gap(Circle(0, 0, 0.1), Rectangle(0.5, 0.5, 0.2, 0.2)) == pytest.approx(
-        math.hypot(0.4, 0.4) - 0.1)
+    assert obstacle_gap(Circle(0, 0, 0.1), Rectangle(0.5, 0.5, 0.2, 0.2)) == pytest.approx(math.hypot(0.4, 0.4) - 0.1)
     assert obstacle_gap(Rectangle(0, 0, 0.2, 0.2), Rectangle(0.5, 0, 0.2, 0.4)) == pytest.approx(0.3)
     assert obstacle_gap(Rectangle(0, 0, 0.2, 0.2), Rectangle(0.15, 0, 0.2, 0.2)) < 0
 
@@ -55,8 +56,15 @@ def test_gap_rotated_rectangles_corner_to_edge():
 
 _ob = st.one_of(
     st.builds(Circle, st.floats(0.3, 1.7), st.floats(0.3, 1.7), st.floats(0.01, 0.2)),
-    st.builds(Rectangle, st.floats(0.3, 1.7), st.floats(0.3, 1.7), st.floats(0.02, 0.4),
-              st.floats(0.02, 0.4), st.floats(-math.pi, math.pi)))
+    st.builds(
+        Rectangle,
+        st.floats(0.3, 1.7),
+        st.floats(0.3, 1.7),
+        st.floats(0.02, 0.4),
+        st.floats(0.02, 0.4),
+        st.floats(-math.pi, math.pi),
+    ),
+)
 
 
 @settings(max_examples=60, deadline=None)
@@ -74,8 +82,7 @@ def test_gap_matches_brute_force_when_apart(a, b):
 
 # --------------------------------------------------------------------------------------- checks
 def test_clean_layout_has_no_violations():
-    layout = lay(Circle(0.5, 0.5, 0.05), Rectangle(1.5, 1.5, 0.2, 0.1, 0.4), min_gap=0.2,
-                 starts=((0.2, 0.2, 0.0),))
+    layout = lay(Circle(0.5, 0.5, 0.05), Rectangle(1.5, 1.5, 0.2, 0.1, 0.4), min_gap=0.2, starts=((0.2, 0.2, 0.0),))
     assert layout_violations(layout) == []
     assert check_layout(layout) is layout
 
@@ -124,8 +131,7 @@ def test_goal_region_clear_definition():
 
 
 def test_starts_must_be_free():
-    layout = lay(Circle(0.5, 0.5, 0.05), starts=((0.5, 0.58, 0.0), (0.02, 1.0, 0.0), (3.0, 1.0, 0.0),
-                                                 (1.5, 1.5, 1.0)))
+    layout = lay(Circle(0.5, 0.5, 0.05), starts=((0.5, 0.58, 0.0), (0.02, 1.0, 0.0), (3.0, 1.0, 0.0), (1.5, 1.5, 1.0)))
     problems = layout_violations(layout)
     assert any("starts[0]" in p and "inside or touching obstacles[0]" in p for p in problems)
     assert any("starts[1]" in p and "touches a wall" in p for p in problems)
@@ -166,30 +172,47 @@ def _write(tmp_path, text: str):
     return path
 
 
-@pytest.mark.parametrize("text, expected", [
-    ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5}\n", ["obstacles[0]", "missing field 'radius'"]),
-    ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: -0.1}\n", ["obstacles[0].radius", "must be > 0"]),
-    ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.1, colour: red}\n",
-     ["unknown field(s) ['colour']", "allowed"]),
-    ("obstacles:\n  - {type: hexagon, x: 0.5, y: 0.5}\n", ["'hexagon' is not an obstacle type", "circle"]),
-    ("obstacle: []\n", ["unknown key(s) ['obstacle']"]),
-    ("generator: {kind: spiral, seed: 1}\n", ["generator.kind: 'spiral'", "grid", "scattered", "warehouse"]),
-    ("generator: {kind: grid, radius: 0.02, gap: 0.1, region: [0.2, 0.2, 1.8, 1.8], spacing: 2}\n",
-     ["unknown field(s) ['spacing']", "'grid' generator", "allowed"]),
-    ("generator: {kind: scattered, seed: 1, count: 40, radius: 0.025, min_gap: 0.5}\n",
-     ["impossible request", "40 circles", "min_gap 0.5 m"]),
-    ("generator: {kind: scattered, count: 4, radius: 0.025}\n", ["generator.seed is missing"]),
-    ("obstacles:\n  - {type: circle, x: 1.05, y: 1.0, radius: 0.05}\n",
-     ["goal region blocked", "obstacles[0]", "needs 0.135 m clear"]),
-    ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\nstarts: [[0.5, 0.55, 0.0]]\n",
-     ["starts[0]", "inside or touching obstacles[0]", "clearance"]),
-    ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
-     "  - {type: rectangle, x: 0.58, y: 0.5, width: 0.1, height: 0.1}\n",
-     ["obstacles[0] and obstacles[1] overlap"]),
-    ("min_gap: 0.2\nobstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
-     "  - {type: circle, x: 0.5, y: 0.75, radius: 0.05}\n",
-     ["edge-to-edge gap 0.1500 m < min_gap 0.2 m"]),
-])
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5}\n", ["obstacles[0]", "missing field 'radius'"]),
+        ("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: -0.1}\n", ["obstacles[0].radius", "must be > 0"]),
+        (
+            "obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.1, colour: red}\n",
+            ["unknown field(s) ['colour']", "allowed"],
+        ),
+        ("obstacles:\n  - {type: hexagon, x: 0.5, y: 0.5}\n", ["'hexagon' is not an obstacle type", "circle"]),
+        ("obstacle: []\n", ["unknown key(s) ['obstacle']"]),
+        ("generator: {kind: spiral, seed: 1}\n", ["generator.kind: 'spiral'", "grid", "scattered", "warehouse"]),
+        (
+            "generator: {kind: grid, radius: 0.02, gap: 0.1, region: [0.2, 0.2, 1.8, 1.8], spacing: 2}\n",
+            ["unknown field(s) ['spacing']", "'grid' generator", "allowed"],
+        ),
+        (
+            "generator: {kind: scattered, seed: 1, count: 40, radius: 0.025, min_gap: 0.5}\n",
+            ["impossible request", "40 circles", "min_gap 0.5 m"],
+        ),
+        ("generator: {kind: scattered, count: 4, radius: 0.025}\n", ["generator.seed is missing"]),
+        (
+            "obstacles:\n  - {type: circle, x: 1.05, y: 1.0, radius: 0.05}\n",
+            ["goal region blocked", "obstacles[0]", "needs 0.135 m clear"],
+        ),
+        (
+            "obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\nstarts: [[0.5, 0.55, 0.0]]\n",
+            ["starts[0]", "inside or touching obstacles[0]", "clearance"],
+        ),
+        (
+            "obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
+            "  - {type: rectangle, x: 0.58, y: 0.5, width: 0.1, height: 0.1}\n",
+            ["obstacles[0] and obstacles[1] overlap"],
+        ),
+        (
+            "min_gap: 0.2\nobstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
+            "  - {type: circle, x: 0.5, y: 0.75, radius: 0.05}\n",
+            ["edge-to-edge gap 0.1500 m < min_gap 0.2 m"],
+        ),
+    ],
+)
 def test_bad_files_get_clear_errors(tmp_path, text, expected):
     path = _write(tmp_path, text)
     with pytest.raises(LayoutError) as info:
@@ -200,7 +223,9 @@ def test_bad_files_get_clear_errors(tmp_path, text, expected):
 
 def test_file_name_defaults_to_stem_and_generator_files_load(tmp_path):
     path = tmp_path / "my_corridor.yaml"
-    path.write_text("generator: {kind: warehouse, shelf: [0.4, 0.1], rows: 2, cols: 2, aisle: 0.2, center: [1.0, 0.5]}\n")
+    path.write_text(
+        "generator: {kind: warehouse, shelf: [0.4, 0.1], rows: 2, cols: 2, aisle: 0.2, center: [1.0, 0.5]}\n"
+    )
     layout = load_layout_file(path)
     assert layout.name == "MY_CORRIDOR" and len(layout.rectangles) == 4
     assert layout_from_config({"file": str(path)}).obstacles == layout.obstacles
@@ -219,9 +244,17 @@ def test_layout_from_config_checks_what_it_returns():
 
 
 def test_model_round_trip(tmp_path):
-    layout = layout_from_dict({"name": "rt", "obstacles": [
-        {"type": "circle", "x": 0.5, "y": 0.5, "radius": 0.05},
-        {"type": "rectangle", "x": 1.5, "y": 0.5, "width": 0.1, "height": 0.2, "yaw": 0.3}],
-        "min_gap": 0.1, "starts": [[0.2, 0.2, 0.0]], "source": {"note": "hand-made"}})
+    layout = layout_from_dict(
+        {
+            "name": "rt",
+            "obstacles": [
+                {"type": "circle", "x": 0.5, "y": 0.5, "radius": 0.05},
+                {"type": "rectangle", "x": 1.5, "y": 0.5, "width": 0.1, "height": 0.2, "yaw": 0.3},
+            ],
+            "min_gap": 0.1,
+            "starts": [[0.2, 0.2, 0.0]],
+            "source": {"note": "hand-made"},
+        }
+    )
     path = layout.save(tmp_path / "rt.yaml")
     assert load_layout_file(path) == layout

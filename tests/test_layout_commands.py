@@ -39,8 +39,10 @@ def test_check_all_pass(capsys):
 
 def test_check_one_bad_file_exits_1(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
-                   "  - {type: circle, x: 0.55, y: 0.5, radius: 0.05}\n  - {type: circle, x: 1.0, y: 1.1, radius: 0.02}\n")
+    bad.write_text(
+        "obstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.05}\n"
+        "  - {type: circle, x: 0.55, y: 0.5, radius: 0.05}\n  - {type: circle, x: 1.0, y: 1.1, radius: 0.02}\n"
+    )
     with pytest.raises(SystemExit) as info:
         cmd.run(load_config([f"obstacles.file={bad}"]), "check")
     assert info.value.code == 1
@@ -55,11 +57,13 @@ def test_check_one_bad_file_exits_1(tmp_path, capsys):
 
 def test_check_flags_unreachable_starts(tmp_path, capsys):
     sealed = tmp_path / "sealed.yaml"  # four touching bars close the goal in
-    sealed.write_text("obstacles:\n"
-                      "  - {type: rectangle, x: 1.0, y: 1.3, width: 0.65, height: 0.05}\n"
-                      "  - {type: rectangle, x: 1.0, y: 0.7, width: 0.65, height: 0.05}\n"
-                      "  - {type: rectangle, x: 0.7, y: 1.0, width: 0.05, height: 0.55}\n"
-                      "  - {type: rectangle, x: 1.3, y: 1.0, width: 0.05, height: 0.55}\n")
+    sealed.write_text(
+        "obstacles:\n"
+        "  - {type: rectangle, x: 1.0, y: 1.3, width: 0.65, height: 0.05}\n"
+        "  - {type: rectangle, x: 1.0, y: 0.7, width: 0.65, height: 0.05}\n"
+        "  - {type: rectangle, x: 0.7, y: 1.0, width: 0.05, height: 0.55}\n"
+        "  - {type: rectangle, x: 1.3, y: 1.0, width: 0.05, height: 0.55}\n"
+    )
     with pytest.raises(SystemExit):
         cmd.run(load_config([f"obstacles.file={sealed}"]), "check")
     assert "(400 of 400) cannot reach the goal region" in capsys.readouterr().out
@@ -72,8 +76,10 @@ def test_export_generated_and_explicit(tmp_path):
     assert layout.name == "GRID_EXAMPLE" and len(layout.obstacles) == result["layout"]["obstacles"].__len__()
     assert yaml.safe_load(out.read_text())["source"]["generator"]["kind"] == "grid"
     cmd.run(load_config(["obstacles=v2", f"out={tmp_path / 'v2.yml'}"]), "export")
-    assert load_layout_file(tmp_path / "v2.yml").obstacles == load_layout_file(
-        Path(cmd.__file__).resolve().parents[2] / "conf" / "obstacles" / "v2.yaml").obstacles
+    assert (
+        load_layout_file(tmp_path / "v2.yml").obstacles
+        == load_layout_file(Path(cmd.__file__).resolve().parents[2] / "conf" / "obstacles" / "v2.yaml").obstacles
+    )
 
 
 def test_show_writes_png_with_starts(tmp_path):
@@ -98,19 +104,21 @@ def test_mutate_writes_yaml_and_png(tmp_path):
 def test_gallery(tmp_path):
     result = cmd.run(load_config([f"out={tmp_path / 'gal'}", "validation.envs=[v1,v4]"]), "gallery")
     names = sorted(Path(f).name for f in result["files"])
-    assert names == ["t1.png", "t2.png", "t3.png", "t4.png", "training.png", "v1.png", "v4.png",
-                     "validation.png"]
+    assert names == ["t1.png", "t2.png", "t3.png", "t4.png", "training.png", "v1.png", "v4.png", "validation.png"]
     assert all(Path(f).stat().st_size < 200_000 for f in result["files"])
 
 
-@pytest.mark.parametrize("verb, overrides, fragment", [
-    ("show", ["obstacles=v1", "out=x.jpg"], "must end in one of ['.png']"),
-    ("show", ["obstacles=v1"], "out: give the picture"),
-    ("export", ["obstacles=v1", "out=x.json"], "must end in one of ['.yaml', '.yml']"),
-    ("mutate", ["obstacles=v1", "out=x.png"], "must end in one of ['.yaml', '.yml']"),
-    ("gallery", ["out=pics.png"], "must be a directory"),
-    ("gallery", [], "out: give the directory"),
-])
+@pytest.mark.parametrize(
+    "verb, overrides, fragment",
+    [
+        ("show", ["obstacles=v1", "out=x.jpg"], "must end in one of ['.png']"),
+        ("show", ["obstacles=v1"], "out: give the picture"),
+        ("export", ["obstacles=v1", "out=x.json"], "must end in one of ['.yaml', '.yml']"),
+        ("mutate", ["obstacles=v1", "out=x.png"], "must end in one of ['.yaml', '.yml']"),
+        ("gallery", ["out=pics.png"], "must be a directory"),
+        ("gallery", [], "out: give the directory"),
+    ],
+)
 def test_bad_out_fails_before_work(tmp_path, verb, overrides, fragment):
     with pytest.raises(ConfigError) as info:
         cmd.run(load_config(overrides), verb)
@@ -123,12 +131,17 @@ def test_mutate_t1_is_a_clear_error():
 
 
 def test_cli_check_and_bad_file(tmp_path):
-    ok = subprocess.run([FBCL, "layouts", "check", f"hydra.run.dir={tmp_path / 'run'}"],
-                        capture_output=True, text=True, timeout=120)
+    ok = subprocess.run(
+        [FBCL, "layouts", "check", f"hydra.run.dir={tmp_path / 'run'}"], capture_output=True, text=True, timeout=120
+    )
     assert ok.returncode == 0, ok.stderr
     assert "V9" in ok.stdout and "layout(s) pass" in ok.stdout
     bad = tmp_path / "bad.yaml"
     bad.write_text("obstacles:\n  - {type: circle, x: 1.0, y: 1.0, radius: 0.05}\n")
-    res = subprocess.run([FBCL, "layouts", "check", f"obstacles.file={bad}",
-                          f"hydra.run.dir={tmp_path / 'run2'}"], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [FBCL, "layouts", "check", f"obstacles.file={bad}", f"hydra.run.dir={tmp_path / 'run2'}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 1 and "goal region blocked" in res.stdout

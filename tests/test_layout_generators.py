@@ -32,16 +32,27 @@ def _common_asserts(layout, cfg):
 
 
 @PROPS
-@given(seed=st.integers(0, 10**6), count=st.integers(0, 30), radius=st.floats(0.01, 0.05),
-       spread=st.floats(0.0, 0.04), min_gap=st.floats(0.0, 0.15), wall=st.floats(0.0, 0.15))
+@given(
+    seed=st.integers(0, 10**6),
+    count=st.integers(0, 30),
+    radius=st.floats(0.01, 0.05),
+    spread=st.floats(0.0, 0.04),
+    min_gap=st.floats(0.0, 0.15),
+    wall=st.floats(0.0, 0.15),
+)
 def test_scattered_meets_constraints(seed, count, radius, spread, min_gap, wall):
-    cfg = {"kind": "scattered", "seed": seed, "count": count, "radius": [radius, radius + spread],
-           "min_gap": min_gap, "wall_gap": wall}
+    cfg = {
+        "kind": "scattered",
+        "seed": seed,
+        "count": count,
+        "radius": [radius, radius + spread],
+        "min_gap": min_gap,
+        "wall_gap": wall,
+    }
     layout = generate(cfg, "S")
     _common_asserts(layout, cfg)
     assert len(layout.obstacles) == count  # never a silent shortfall
-    assert all(isinstance(o, Circle) and radius - 5e-5 <= o.radius <= radius + spread + 5e-5
-               for o in layout.obstacles)
+    assert all(isinstance(o, Circle) and radius - 5e-5 <= o.radius <= radius + spread + 5e-5 for o in layout.obstacles)
     assert all(wall_gap(o, (2, 2)) >= wall - 1e-9 for o in layout.obstacles)
     if count >= 2:
         assert min_pair_gap(layout.obstacles) >= min_gap - 1e-9
@@ -49,8 +60,15 @@ def test_scattered_meets_constraints(seed, count, radius, spread, min_gap, wall)
 
 
 @PROPS
-@given(radius=st.floats(0.01, 0.05), gap=st.floats(0.05, 0.3), stagger=st.booleans(),
-       x0=st.floats(0.0, 0.6), y0=st.floats(0.0, 0.6), w=st.floats(0.3, 1.4), h=st.floats(0.3, 1.4))
+@given(
+    radius=st.floats(0.01, 0.05),
+    gap=st.floats(0.05, 0.3),
+    stagger=st.booleans(),
+    x0=st.floats(0.0, 0.6),
+    y0=st.floats(0.0, 0.6),
+    w=st.floats(0.3, 1.4),
+    h=st.floats(0.3, 1.4),
+)
 @example(radius=0.048828125, gap=0.25, stagger=True, x0=0.5, y0=0.5, w=0.5, h=1.0)  # found in a fresh clone
 def test_grid_meets_constraints(radius, gap, stagger, x0, y0, w, h):
     region = [x0, y0, min(x0 + w, 2.0), min(y0 + h, 2.0)]
@@ -70,17 +88,28 @@ def test_grid_meets_constraints(radius, gap, stagger, x0, y0, w, h):
         # neighbours sit exactly `gap` apart (to 0.1 mm rounding) unless the grid has one row/col,
         # or circles near the goal/starts were dropped (a 3x1 grid minus its middle: 2 pitches)
         src = layout.source
-        if (src["rows"] > 1 or src["cols"] > 1) and not src["removed_near_goal_or_starts"] \
-                and not src["removed_excluded"]:
+        if (
+            (src["rows"] > 1 or src["cols"] > 1)
+            and not src["removed_near_goal_or_starts"]
+            and not src["removed_excluded"]
+        ):
             assert g == pytest.approx(round(gap, 4), abs=2e-4)
 
 
 @PROPS
-@given(seed=st.integers(0, 10**6), circles=st.integers(0, 12), rects=st.integers(0, 12),
-       min_gap=st.floats(0.0, 0.12))
+@given(seed=st.integers(0, 10**6), circles=st.integers(0, 12), rects=st.integers(0, 12), min_gap=st.floats(0.0, 0.12))
 def test_mixed_meets_constraints(seed, circles, rects, min_gap):
-    cfg = {"kind": "mixed", "seed": seed, "circles": circles, "radius": [0.02, 0.1], "rectangles": rects,
-           "side": [0.04, 0.2], "yaw": [0.0, math.pi], "min_gap": min_gap, "wall_gap": 0.05}
+    cfg = {
+        "kind": "mixed",
+        "seed": seed,
+        "circles": circles,
+        "radius": [0.02, 0.1],
+        "rectangles": rects,
+        "side": [0.04, 0.2],
+        "yaw": [0.0, math.pi],
+        "min_gap": min_gap,
+        "wall_gap": 0.05,
+    }
     layout = generate(cfg, "M")
     _common_asserts(layout, cfg)
     assert len(layout.circles) == circles and len(layout.rectangles) == rects
@@ -91,11 +120,23 @@ def test_mixed_meets_constraints(seed, circles, rects, min_gap):
 
 
 @PROPS
-@given(length=st.floats(0.1, 0.5), depth=st.floats(0.04, 0.15), rows=st.integers(1, 6),
-       cols=st.integers(1, 4), aisle=st.floats(0.08, 0.2), vertical=st.booleans())
+@given(
+    length=st.floats(0.1, 0.5),
+    depth=st.floats(0.04, 0.15),
+    rows=st.integers(1, 6),
+    cols=st.integers(1, 4),
+    aisle=st.floats(0.08, 0.2),
+    vertical=st.booleans(),
+)
 def test_warehouse_meets_constraints(length, depth, rows, cols, aisle, vertical):
-    cfg = {"kind": "warehouse", "shelf": [length, depth], "rows": rows, "cols": cols, "aisle": aisle,
-           "orientation": "vertical" if vertical else "horizontal"}
+    cfg = {
+        "kind": "warehouse",
+        "shelf": [length, depth],
+        "rows": rows,
+        "cols": cols,
+        "aisle": aisle,
+        "orientation": "vertical" if vertical else "horizontal",
+    }
     try:
         layout = generate(cfg, "W")
     except LayoutError as exc:
@@ -111,8 +152,7 @@ def test_warehouse_meets_constraints(length, depth, rows, cols, aisle, vertical)
 
 
 def test_grid_lattice_shape():
-    layout = generate({"kind": "grid", "radius": 0.025, "gap": 0.09,
-                       "region": [0.695, 0.695, 1.305, 1.305]}, "T4")
+    layout = generate({"kind": "grid", "radius": 0.025, "gap": 0.09, "region": [0.695, 0.695, 1.305, 1.305]}, "T4")
     assert (layout.source["rows"], layout.source["cols"]) == (5, 5)
     assert len(layout.obstacles) == 20  # 25 minus the centre and its four neighbours
     xs = sorted({o.x for o in layout.obstacles})
@@ -120,14 +160,19 @@ def test_grid_lattice_shape():
 
 
 def test_exclude_and_declared_starts_are_kept_free():
-    layout = generate({"kind": "grid", "radius": 0.03, "gap": 0.1, "region": [0.2, 0.2, 1.8, 1.8],
-                       "exclude": [[0.0, 0.9, 0.9, 1.1]]}, "G", starts=[[1.6, 1.6, 0.0]])
+    layout = generate(
+        {"kind": "grid", "radius": 0.03, "gap": 0.1, "region": [0.2, 0.2, 1.8, 1.8], "exclude": [[0.0, 0.9, 0.9, 1.1]]},
+        "G",
+        starts=[[1.6, 1.6, 0.0]],
+    )
     assert layout.source["removed_excluded"] > 0
     assert layout_violations(layout) == []  # the start is free
-    assert all(not (o.x < 0.9 + o.radius and 0.9 - o.radius < o.y < 1.1 + o.radius)
-               for o in layout.obstacles)
-    scattered = generate({"kind": "scattered", "seed": 1, "count": 30, "radius": 0.05, "min_gap": 0.05},
-                         "S", starts=[[0.5, 0.5, 0.0], [1.5, 1.5, 1.0]])
+    assert all(not (o.x < 0.9 + o.radius and 0.9 - o.radius < o.y < 1.1 + o.radius) for o in layout.obstacles)
+    scattered = generate(
+        {"kind": "scattered", "seed": 1, "count": 30, "radius": 0.05, "min_gap": 0.05},
+        "S",
+        starts=[[0.5, 0.5, 0.0], [1.5, 1.5, 1.0]],
+    )
     assert layout_violations(scattered) == []
     assert scattered.starts == ((0.5, 0.5, 0.0), (1.5, 1.5, 1.0))
 
@@ -143,8 +188,7 @@ def test_different_seeds_differ_and_source_regenerates():
 def test_base_layout_is_kept(tmp_path):
     base = tmp_path / "base.yaml"
     base.write_text("name: B\nmin_gap: 0.3\nobstacles:\n  - {type: circle, x: 0.5, y: 0.5, radius: 0.1}\n")
-    layout = generate({"kind": "scattered", "seed": 0, "base": str(base), "radii": [0.02] * 5,
-                       "min_gap": 0.1}, "X")
+    layout = generate({"kind": "scattered", "seed": 0, "base": str(base), "radii": [0.02] * 5, "min_gap": 0.1}, "X")
     assert layout.obstacles[0] == Circle(0.5, 0.5, 0.1)
     assert len(layout.obstacles) == 6 and layout.min_gap == 0.1
     assert min_pair_gap(layout.obstacles) >= 0.1
@@ -159,11 +203,9 @@ def test_impossible_requests_fail_fast_with_a_clear_message():
     text = str(info.value)
     assert "impossible request" in text and "40 circles" in text and "at most" in text
     with pytest.raises(LayoutError, match="impossible request"):
-        generate({"kind": "mixed", "seed": 0, "circles": 0, "rectangles": 200, "side": 0.2,
-                  "min_gap": 0.05}, "X")
+        generate({"kind": "mixed", "seed": 0, "circles": 0, "rectangles": 200, "side": 0.2, "min_gap": 0.05}, "X")
     with pytest.raises(LayoutError, match="does not fit in the region"):
-        generate({"kind": "scattered", "seed": 0, "count": 1, "radius": 0.3,
-                  "region": [0.0, 0.0, 0.5, 0.5]}, "X")
+        generate({"kind": "scattered", "seed": 0, "count": 1, "radius": 0.3, "region": [0.0, 0.0, 0.5, 0.5]}, "X")
     with pytest.raises(LayoutError, match="beyond the arena"):
         generate({"kind": "warehouse", "shelf": [0.5, 0.1], "rows": 20, "cols": 4, "aisle": 0.1}, "X")
 
@@ -171,8 +213,7 @@ def test_impossible_requests_fail_fast_with_a_clear_message():
 def test_too_dense_for_random_placement_stops_after_bounded_attempts():
     # passes the packing bound (hexagonal packing could hold it) but random placement jams
     # (480 discs of 4 cm fill 60 % of the arena: Oler allows ~710, random placement jams near 55 %)
-    cfg = {"kind": "scattered", "seed": 0, "count": 480, "radius": 0.04, "min_gap": 0.0,
-           "max_attempts": 2000}
+    cfg = {"kind": "scattered", "seed": 0, "count": 480, "radius": 0.04, "min_gap": 0.0, "max_attempts": 2000}
     t0 = time.perf_counter()
     with pytest.raises(LayoutError) as info:
         generate(cfg, "X")
@@ -180,23 +221,30 @@ def test_too_dense_for_random_placement_stops_after_bounded_attempts():
     assert "after 2000 random positions" in str(info.value) and "max_attempts" in str(info.value)
 
 
-@pytest.mark.parametrize("cfg, fragments", [
-    ({"kind": "spiral", "seed": 0}, ["generator.kind: 'spiral'", "allowed", "scattered"]),
-    ({"seed": 0}, ["generator.kind: None"]),
-    ({"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "gapp": 0.1},
-     ["unknown field(s) ['gapp']", "'scattered'", "min_gap"]),
-    ({"kind": "scattered", "seed": 0, "count": 3}, ["needs count + radius"]),
-    ({"kind": "scattered", "seed": 0, "count": 3, "radius": -0.1}, ["generator.radius", "must be > 0"]),
-    ({"kind": "scattered", "seed": 0, "count": 3, "radius": [0.2, 0.1]}, ["min > max"]),
-    ({"kind": "scattered", "seed": "one", "count": 3, "radius": 0.1}, ["generator.seed", "integer"]),
-    ({"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "min_gap": -1}, ["generator.min_gap", ">= 0"]),
-    ({"kind": "grid", "radius": 0.02, "gap": 0.1}, ["generator.region is missing"]),
-    ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [0, 0, 3, 1]}, ["leaves the arena"]),
-    ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [1, 1, 0, 0]}, ["x_min < x_max"]),
-    ({"kind": "warehouse", "shelf": [0.4, 0.1], "rows": 2, "cols": 2, "aisle": 0.1,
-      "orientation": "diagonal"}, ["orientation", "horizontal", "vertical"]),
-    ({"kind": "mixed", "seed": 0, "circles": 2, "rectangles": 0}, ["generator.radius is needed"]),
-])
+@pytest.mark.parametrize(
+    "cfg, fragments",
+    [
+        ({"kind": "spiral", "seed": 0}, ["generator.kind: 'spiral'", "allowed", "scattered"]),
+        ({"seed": 0}, ["generator.kind: None"]),
+        (
+            {"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "gapp": 0.1},
+            ["unknown field(s) ['gapp']", "'scattered'", "min_gap"],
+        ),
+        ({"kind": "scattered", "seed": 0, "count": 3}, ["needs count + radius"]),
+        ({"kind": "scattered", "seed": 0, "count": 3, "radius": -0.1}, ["generator.radius", "must be > 0"]),
+        ({"kind": "scattered", "seed": 0, "count": 3, "radius": [0.2, 0.1]}, ["min > max"]),
+        ({"kind": "scattered", "seed": "one", "count": 3, "radius": 0.1}, ["generator.seed", "integer"]),
+        ({"kind": "scattered", "seed": 0, "count": 3, "radius": 0.1, "min_gap": -1}, ["generator.min_gap", ">= 0"]),
+        ({"kind": "grid", "radius": 0.02, "gap": 0.1}, ["generator.region is missing"]),
+        ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [0, 0, 3, 1]}, ["leaves the arena"]),
+        ({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [1, 1, 0, 0]}, ["x_min < x_max"]),
+        (
+            {"kind": "warehouse", "shelf": [0.4, 0.1], "rows": 2, "cols": 2, "aisle": 0.1, "orientation": "diagonal"},
+            ["orientation", "horizontal", "vertical"],
+        ),
+        ({"kind": "mixed", "seed": 0, "circles": 2, "rectangles": 0}, ["generator.radius is needed"]),
+    ],
+)
 def test_bad_generator_configs(cfg, fragments):
     with pytest.raises(LayoutError) as info:
         generate(cfg, "bad")
@@ -216,9 +264,19 @@ def test_every_kind_documents_its_fields():
 
 def test_generation_is_fast():
     t0 = time.perf_counter()
-    generate({"kind": "scattered", "seed": 3, "count": 40, "radius": 0.025, "min_gap": 0.12,
-              "wall_gap": 0.15}, "V3")
-    generate({"kind": "mixed", "seed": 8, "circles": 10, "radius": [0.025, 0.1], "rectangles": 10,
-              "side": [0.04, 0.1], "min_gap": 0.09, "wall_gap": 0.15}, "V8")
+    generate({"kind": "scattered", "seed": 3, "count": 40, "radius": 0.025, "min_gap": 0.12, "wall_gap": 0.15}, "V3")
+    generate(
+        {
+            "kind": "mixed",
+            "seed": 8,
+            "circles": 10,
+            "radius": [0.025, 0.1],
+            "rectangles": 10,
+            "side": [0.04, 0.1],
+            "min_gap": 0.09,
+            "wall_gap": 0.15,
+        },
+        "V8",
+    )
     assert time.perf_counter() - t0 < 1.0
     assert extent(Rectangle(0, 0, 0.2, 0.1, math.pi / 2)) == pytest.approx((0.05, 0.1))

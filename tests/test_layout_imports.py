@@ -57,10 +57,20 @@ def test_layouts_modules_form_a_dag_below_the_world():
         assert not back, f"fbcl.layouts.{name} imports {sorted(back)}, which come after it"
 
 
-@pytest.mark.parametrize("ref, is_file", [
-    ("v1", False), ("V1", False), ("t2", False), ("scattered_example", False),
-    ("x.yaml", True), ("X.YML", True), ("out/t2", True), ("/data/my.yaml", True), ("dir/v1.yml", True),
-])
+@pytest.mark.parametrize(
+    "ref, is_file",
+    [
+        ("v1", False),
+        ("V1", False),
+        ("t2", False),
+        ("scattered_example", False),
+        ("x.yaml", True),
+        ("X.YML", True),
+        ("out/t2", True),
+        ("/data/my.yaml", True),
+        ("dir/v1.yml", True),
+    ],
+)
 def test_is_layout_file(ref, is_file):
     assert is_layout_file(ref) is is_file
     assert fbcl.layouts.is_layout_file is is_layout_file
@@ -79,9 +89,10 @@ def test_a_base_reference_needs_the_resolving_generate():
 def test_single_obstacle_distances_are_the_worlds():
     """The checks' per-obstacle distances and the world's clearance share their helpers, bit for bit."""
     rng = np.random.default_rng(7)
-    obstacles = tuple([Circle(*rng.uniform(0.2, 1.8, 2), rng.uniform(0.01, 0.2)) for _ in range(6)]
-                      + [Rectangle(*rng.uniform(0.2, 1.8, 2), *rng.uniform(0.01, 0.4, 2), rng.uniform(-4, 4))
-                         for _ in range(6)])
+    obstacles = tuple(
+        [Circle(*rng.uniform(0.2, 1.8, 2), rng.uniform(0.01, 0.2)) for _ in range(6)]
+        + [Rectangle(*rng.uniform(0.2, 1.8, 2), *rng.uniform(0.01, 0.4, 2), rng.uniform(-4, 4)) for _ in range(6)]
+    )
     layout = Layout(name="MIX", obstacles=obstacles)
     pts = rng.uniform(-0.1, 2.1, (500, 2))
     arrays = ObstacleArrays.from_layout(layout)
@@ -92,8 +103,11 @@ def test_single_obstacle_distances_are_the_worlds():
     for j, o in enumerate(obstacles[6:]):
         assert rect_point_distance(pts, o).tobytes() == each[:, 6 + j].tobytes()
     a, b = obstacles[0], obstacles[1]
-    assert obstacle_gap(a, b) == float(circle_distances(np.array([[b.x, b.y]]), np.array([[a.x, a.y]]),
-                                                        np.array([a.radius]))[2][0, 0]) - b.radius
+    assert (
+        obstacle_gap(a, b)
+        == float(circle_distances(np.array([[b.x, b.y]]), np.array([[a.x, a.y]]), np.array([a.radius]))[2][0, 0])
+        - b.radius
+    )
 
 
 def test_mutation_terms_come_from_the_config_schema():

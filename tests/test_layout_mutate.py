@@ -114,13 +114,26 @@ def test_bounded_attempts_then_clear_error():
     with pytest.raises(LayoutError) as info:
         mutate_layout(parent, 0, cfg, "T")
     text = str(info.value)
-    for fragment in ("Algorithm 2 (STUCK -> T, seed 0)", "3 run(s)", "mutation.max_attempts=5",
-                     "obstacle 0 of 1", "STUCK obstacles[0]", "from the goal", "after 5 draws"):
+    for fragment in (
+        "Algorithm 2 (STUCK -> T, seed 0)",
+        "3 run(s)",
+        "mutation.max_attempts=5",
+        "obstacle 0 of 1",
+        "STUCK obstacles[0]",
+        "from the goal",
+        "after 5 draws",
+    ):
         assert fragment in text, text
     wide = Layout(name="WIDE", obstacles=(Circle(1.0, 0.5, 0.3),))
     with pytest.raises(LayoutError, match="leaves the arena"):
-        mutate_layout(wide, 0, MutationConfig(sigma_n=0, sigma_x=0, sigma_y=0, sigma_r=0, max_attempts=3),
-                      "T", size=(0.5, 0.5), goal=(0.25, 0.25))
+        mutate_layout(
+            wide,
+            0,
+            MutationConfig(sigma_n=0, sigma_x=0, sigma_y=0, sigma_r=0, max_attempts=3),
+            "T",
+            size=(0.5, 0.5),
+            goal=(0.25, 0.25),
+        )
 
 
 def test_restarts_rescue_crowded_parents():
@@ -138,14 +151,23 @@ def test_non_positive_and_tiny_sizes_rejected():
     assert all(o.radius >= 0.005 for o in floor.obstacles)
 
 
-@pytest.mark.parametrize("cfg, fragment", [
-    ({"sigma_n": -1.0, "sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 5, "min_gap": 0.0},
-     "mutation.sigma_n: -1.0 must be >= 0"),
-    ({"sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 5, "min_gap": 0.0},
-     "mutation.sigma_n is missing"),
-    ({"sigma_n": 8, "sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 0, "min_gap": 0.0},
-     "mutation.max_attempts: 0 must be an integer >= 1"),
-])
+@pytest.mark.parametrize(
+    "cfg, fragment",
+    [
+        (
+            {"sigma_n": -1.0, "sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 5, "min_gap": 0.0},
+            "mutation.sigma_n: -1.0 must be >= 0",
+        ),
+        (
+            {"sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 5, "min_gap": 0.0},
+            "mutation.sigma_n is missing",
+        ),
+        (
+            {"sigma_n": 8, "sigma_x": 0.1, "sigma_y": 0.1, "sigma_r": 0.01, "max_attempts": 0, "min_gap": 0.0},
+            "mutation.max_attempts: 0 must be an integer >= 1",
+        ),
+    ],
+)
 def test_bad_mutation_config(cfg, fragment):
     with pytest.raises(LayoutError, match=fragment.replace("(", r"\(").replace(".", r"\.")):
         mutate_layout(Layout(name="P", obstacles=(Circle(0.5, 0.5, 0.05),)), 0, cfg, "T")
@@ -174,8 +196,10 @@ def test_fine_preset_keeps_every_validation_layouts_structure(name):
     fine = load_config(["mutation=fine"]).mutation
     assert (fine.sigma_x, fine.sigma_y) == (0.01, 0.01)
     parent = resolve_layout_ref(name)
-    centres = {kind: np.array([[o.x, o.y] for o in parent.obstacles if isinstance(o, kind)]).reshape(-1, 2)
-               for kind in (Circle, Rectangle)}
+    centres = {
+        kind: np.array([[o.x, o.y] for o in parent.obstacles if isinstance(o, kind)]).reshape(-1, 2)
+        for kind in (Circle, Rectangle)
+    }
     for seed in range(3):
         child = mutate_layout(parent, seed, fine, "T2")
         assert layout_violations(child) == []

@@ -112,7 +112,7 @@ def test_blocked_starts_slide_to_the_nearest_free_point():
     expect = np.nonzero(np.abs(base[:100, 1] - 1.0) < 0.1)[0]
     assert moved.tolist() == expect.tolist()
     assert np.array_equal(poses[:, 2], base[:, 2])  # headings kept
-    assert (poses[moved, 0] == pytest.approx(0.1))  # still on the left side of the square
+    assert poses[moved, 0] == pytest.approx(0.1)  # still on the left side of the square
     below = moved[base[moved, 1] < 1.0 - 1e-9]
     above = moved[base[moved, 1] > 1.0 + 1e-9]
     assert poses[50, 1] == pytest.approx(1.1, abs=0.0011)  # start 50 sits mid-obstacle: ties go clockwise

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-
 import pytest
 from omegaconf import OmegaConf
 
 from fbcl.config.loader import conf_dir, load_config
 from fbcl.tracking import flatten
 
-PRESETS = sorted(str(p.relative_to(conf_dir() / "experiment").with_suffix(""))
-                 for p in (conf_dir() / "experiment").rglob("*.yaml"))
+PRESETS = sorted(
+    str(p.relative_to(conf_dir() / "experiment").with_suffix("")) for p in (conf_dir() / "experiment").rglob("*.yaml")
+)
 ABLATIONS = [p for p in PRESETS if p.startswith("ablation/")]
 
 

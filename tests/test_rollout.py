@@ -16,21 +16,26 @@ STEP_KEYS = {"x", "y", "heading", "sensors", "reward", "done", "reason"}
 
 def test_scripted_contract(tmp_path):
     out = tmp_path / "steps.json"
-    payload = rollout.run(load_config(["rollout.start=[0.5,1.0,0.0]", "rollout.actions=[FF,FF,TL]",
-                                       f"out={out}"]))
+    payload = rollout.run(load_config(["rollout.start=[0.5,1.0,0.0]", "rollout.actions=[FF,FF,TL]", f"out={out}"]))
     assert json.loads(out.read_text()) == payload
     steps = payload["steps"]
     assert payload["actions"] == ["FF", "FF", "TL"] and len(steps) == 4
     assert all(set(s) == STEP_KEYS for s in steps)
-    assert steps[0] == {"x": 0.5, "y": 1.0, "heading": 0.0, "sensors": [0.04] * 8, "reward": 0.0,
-                        "done": False, "reason": None}
+    assert steps[0] == {
+        "x": 0.5,
+        "y": 1.0,
+        "heading": 0.0,
+        "sensors": [0.04] * 8,
+        "reward": 0.0,
+        "done": False,
+        "reason": None,
+    }
     assert steps[1]["x"] == pytest.approx(0.5157) and steps[3]["heading"] == pytest.approx(0.066)
     assert "robots" not in payload
 
 
 def test_scripted_episode_ends_at_a_collision():
-    payload = rollout.run(load_config(["rollout.start=[[0.05,1.0,3.14159],[0.5,1.0,0.0]]",
-                                       "rollout.actions=[FF,FF]"]))
+    payload = rollout.run(load_config(["rollout.start=[[0.05,1.0,3.14159],[0.5,1.0,0.0]]", "rollout.actions=[FF,FF]"]))
     first, second = (r["steps"] for r in payload["robots"])
     assert len(first) == 2 and first[-1]["done"] and first[-1]["reason"] == "collision"
     assert len(second) == 3 and second[-1]["reason"] is None
@@ -38,8 +43,7 @@ def test_scripted_episode_ends_at_a_collision():
 
 def test_policy_drives_robots_to_the_goal(tmp_path):
     out = tmp_path / "apf.json"
-    payload = rollout.run(load_config(["policy=apf", "rollout.start=[[0.3,1.0,0.0],[1.7,1.6,3.0]]",
-                                       f"out={out}"]))
+    payload = rollout.run(load_config(["policy=apf", "rollout.start=[[0.3,1.0,0.0],[1.7,1.6,3.0]]", f"out={out}"]))
     assert payload["policy"] == "apf" and payload["layout"] == "T1"
     for robot in payload["robots"]:
         steps = robot["steps"]
@@ -61,14 +65,17 @@ def test_png_of_the_trajectories(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (["policy=apf"], r"rollout\.start: give a start pose"),
-    (["rollout.start=[0.5,1.0]"], r"rollout\.start: .* must be \[x, y, heading\]"),
-    (["rollout.start=[0.5,1.0,0.0]", "out=x.csv"], r"out: 'x\.csv' must end in one of"),
-    (["rollout.start=[0.5,1.0,0.0]", "rollout.actions=[FF,XX]"], r"rollout\.actions\[1\]: unknown action 'XX'"),
-    (["rollout.start=[0.5,1.0,0.0]", "policy=checkpoint"], r"policy\.path"),
-    (["rollout.start=[0.01,1.0,0.0]"], r"rollout\.start: pose .* inside or touching"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["policy=apf"], r"rollout\.start: give a start pose"),
+        (["rollout.start=[0.5,1.0]"], r"rollout\.start: .* must be \[x, y, heading\]"),
+        (["rollout.start=[0.5,1.0,0.0]", "out=x.csv"], r"out: 'x\.csv' must end in one of"),
+        (["rollout.start=[0.5,1.0,0.0]", "rollout.actions=[FF,XX]"], r"rollout\.actions\[1\]: unknown action 'XX'"),
+        (["rollout.start=[0.5,1.0,0.0]", "policy=checkpoint"], r"policy\.path"),
+        (["rollout.start=[0.01,1.0,0.0]"], r"rollout\.start: pose .* inside or touching"),
+    ],
+)
 def test_bad_input(overrides, message):
     with pytest.raises(ConfigError, match=message):
         rollout.run(load_config(overrides))

@@ -16,9 +16,23 @@ from fbcl.config.loader import load_config
 from fbcl.config.tracking import LoggerConfig
 from fbcl.errors import ConfigError
 from fbcl.tracking import (
-    CONFIG_ARTIFACT, TAG_COMMAND, TAG_CONFIG_HASH, TAG_CURRICULUM, TAG_ERROR, TAG_GIT_COMMIT,
-    TAG_OUTPUT_DIR, TAG_PARENT, TAG_RESUMES, Tracker, config_hash, config_params, find_finished_run,
-    find_resumable_run, logger_config, resolve_artifact_uri, resolve_tracking_uri,
+    CONFIG_ARTIFACT,
+    TAG_COMMAND,
+    TAG_CONFIG_HASH,
+    TAG_CURRICULUM,
+    TAG_ERROR,
+    TAG_GIT_COMMIT,
+    TAG_OUTPUT_DIR,
+    TAG_PARENT,
+    TAG_RESUMES,
+    Tracker,
+    config_hash,
+    config_params,
+    find_finished_run,
+    find_resumable_run,
+    logger_config,
+    resolve_artifact_uri,
+    resolve_tracking_uri,
 )
 
 DECISIONS = "curriculum/decisions.jsonl"
@@ -61,6 +75,7 @@ def run_of(cfg, run_id):
 
 # -- where runs go ------------------------------------------------------------------------------
 
+
 def test_uri_precedence(monkeypatch, tmp_path):
     assert resolve_tracking_uri(None) == f"sqlite:///{tmp_path}/outputs/mlflow.db"
     monkeypatch.setenv("MLFLOW_TRACKING_URI", "http://tracking.example:5000")
@@ -97,6 +112,7 @@ def test_logger_defaults_without_logger_node():
 
 # -- params and hash (no store) -----------------------------------------------------------------
 
+
 def test_params_are_flattened_scalars():
     cfg = load_config(["seed=7", "bench.robots=[1,2,3]", "curriculum.p_success=0.95"])
     params = config_params(cfg)
@@ -125,8 +141,9 @@ def test_config_hash_stable_and_selective():
     with open_dict(b):
         b.pop("logger")  # no logger node at all
     assert config_hash(a) == config_hash(b) == config_hash(OmegaConf.to_container(a))
-    assert config_hash(a) == config_hash(changed(resume=True, out="r.json", logger__experiment="other",
-                                                 logger__tracking_uri="sqlite:////x.db"))
+    assert config_hash(a) == config_hash(
+        changed(resume=True, out="r.json", logger__experiment="other", logger__tracking_uri="sqlite:////x.db")
+    )
     assert config_hash(a) != config_hash(changed(seed=2))
     assert config_hash(a) != config_hash(changed(curriculum__p_success=0.9))
     assert config_hash(a) != config_hash(changed(world__reward__goal=50.0))
@@ -134,6 +151,7 @@ def test_config_hash_stable_and_selective():
 
 
 # -- runs ---------------------------------------------------------------------------------------
+
 
 def test_run_params_tags_and_finished(make_cfg, tmp_path):
     cfg = make_cfg(seed=5)
@@ -190,9 +208,17 @@ def test_sigterm_kills_run(make_cfg):
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handler restored
 
 
-@pytest.mark.parametrize("exc, status", [(None, "FINISHED"), (SystemExit(0), "FINISHED"),
-                                         (SystemExit(2), "FAILED"), (SystemExit(143), "KILLED"),
-                                         (KeyboardInterrupt(), "KILLED"), (ValueError("x"), "FAILED")])
+@pytest.mark.parametrize(
+    "exc, status",
+    [
+        (None, "FINISHED"),
+        (SystemExit(0), "FINISHED"),
+        (SystemExit(2), "FAILED"),
+        (SystemExit(143), "KILLED"),
+        (KeyboardInterrupt(), "KILLED"),
+        (ValueError("x"), "FAILED"),
+    ],
+)
 def test_exit_status(exc, status):
     from fbcl.tracking.tracker import _exit_status
 
@@ -270,17 +296,25 @@ def test_append_jsonl_uploads_every_line(make_cfg):
     with pytest.raises(RuntimeError):
         with Tracker(cfg, "train") as tracker:
             for k in range(3):
-                local = tracker.append_jsonl({"round": k, "validated": [{"env": "V1", "success_rate": 0.5}]},
-                                             DECISIONS)
+                local = tracker.append_jsonl({"round": k, "validated": [{"env": "V1", "success_rate": 0.5}]}, DECISIONS)
                 # the store has every line so far, before the run ends
-                uploaded = mlflow.artifacts.download_artifacts(run_id=tracker.run_id, artifact_path=DECISIONS,
-                                                               tracking_uri=resolve_tracking_uri(cfg))
+                uploaded = mlflow.artifacts.download_artifacts(
+                    run_id=tracker.run_id, artifact_path=DECISIONS, tracking_uri=resolve_tracking_uri(cfg)
+                )
                 assert len(Path(uploaded).read_text().splitlines()) == k + 1
             assert local == tracker.local_dir / DECISIONS and len(local.read_text().splitlines()) == 3
             raise RuntimeError("interrupted")
     assert client.get_run(tracker.run_id).info.status == "FAILED"
-    records = [json.loads(x) for x in Path(mlflow.artifacts.download_artifacts(
-        run_id=tracker.run_id, artifact_path=DECISIONS, tracking_uri=resolve_tracking_uri(cfg))).read_text().splitlines()]
+    records = [
+        json.loads(x)
+        for x in Path(
+            mlflow.artifacts.download_artifacts(
+                run_id=tracker.run_id, artifact_path=DECISIONS, tracking_uri=resolve_tracking_uri(cfg)
+            )
+        )
+        .read_text()
+        .splitlines()
+    ]
     assert [r["round"] for r in records] == [0, 1, 2]
 
 
@@ -305,8 +339,10 @@ def test_dict_text_figure_artifacts(make_cfg):
         fig = new_figure((4, 3))
         fig.subplots().plot([0, 1], [0, 1])
         tracker.log_figure(fig, "plots/success.png")
-        assert json.loads(tracker.download_artifact("validation/round_1.json").read_text())["envs"][0][
-            "success_rate"] == 0.5
+        assert (
+            json.loads(tracker.download_artifact("validation/round_1.json").read_text())["envs"][0]["success_rate"]
+            == 0.5
+        )
         assert OmegaConf.load(tracker.download_artifact("layouts/T2.yaml")).obstacles[1] == [0.0, 0.0, 0.0]
         assert tracker.download_artifact("plots/success.png").stat().st_size > 0
 

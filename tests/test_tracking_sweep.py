@@ -20,7 +20,6 @@ from fbcl.config.loader import conf_dir
 from fbcl.config.schema import register_configs
 from fbcl.tracking import TAG_PARENT, TAG_ROLE, TAG_SWEEP_DIR, Tracker
 
-
 pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
 
@@ -120,10 +119,14 @@ def test_real_hydra_multirun(tmp_path, uri, request):
     script = tmp_path / "app.py"
     script.write_text(textwrap.dedent(APP))
     sweep = tmp_path / "sweep"
-    proc = subprocess.run([sys.executable, str(script), "-m", "seed=0,1", *_logger(uri, request),
-                           f"hydra.sweep.dir={sweep}"],
-                          capture_output=True, text=True, timeout=300, cwd=tmp_path,
-                          env={k: v for k, v in os.environ.items() if not k.startswith("MLFLOW_")})
+    proc = subprocess.run(
+        [sys.executable, str(script), "-m", "seed=0,1", *_logger(uri, request), f"hydra.sweep.dir={sweep}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+        env={k: v for k, v in os.environ.items() if not k.startswith("MLFLOW_")},
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "mlflow ui --backend-store-uri" in proc.stdout + proc.stderr
     client = MlflowClient(uri)

@@ -14,13 +14,25 @@ from fbcl.config.schema import FbclConfig
 from fbcl.errors import ConfigError
 from fbcl.training import train
 
-DECISION_KEYS = ["round", "id_train", "id_val", "training_env", "validated", "p_success", "action",
-                 "failed_env", "next_training_env", "layout", "reason"]
+DECISION_KEYS = [
+    "round",
+    "id_train",
+    "id_val",
+    "training_env",
+    "validated",
+    "p_success",
+    "action",
+    "failed_env",
+    "next_training_env",
+    "layout",
+    "reason",
+]
 
 
 def smoke_cfg(tmp_path, *extra: str):
-    return load_config(["experiment=smoke", "torch_threads=1",
-                        f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra])
+    return load_config(
+        ["experiment=smoke", "torch_threads=1", f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra]
+    )
 
 
 def _client(tmp_path):
@@ -40,8 +52,16 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
     assert run.info.status == "FINISHED"
     assert run.data.params["curriculum.p_success"] == "0.99"
     assert run.data.tags["fbcl.command"] == "train"
-    for key in ("val/V1/success_rate", "curriculum/round", "curriculum/id_train", "curriculum/id_val",
-                "final/V1/success_rate", "final/V4/success_rate", "final/mean_success_rate", "train/epsilon"):
+    for key in (
+        "val/V1/success_rate",
+        "curriculum/round",
+        "curriculum/id_train",
+        "curriculum/id_val",
+        "final/V1/success_rate",
+        "final/V4/success_rate",
+        "final/mean_success_rate",
+        "train/epsilon",
+    ):
         assert key in run.data.metrics, key
     assert [m.step for m in client.get_metric_history(result.run_id, "curriculum/round")] == [1, 2, 3]
     artifacts = {a.path for a in client.list_artifacts(result.run_id)}
@@ -56,23 +76,35 @@ def test_smoke_run_records_decisions_metrics_and_layouts(tmp_path, monkeypatch):
     layouts = {a.path for a in client.list_artifacts(result.run_id, "layouts")}
     assert {"layouts/T2.yaml", "layouts/T2.png"} <= layouts
     plots = {a.path for a in client.list_artifacts(result.run_id, "plots")}
-    assert {"plots/success_per_round.png", "plots/reward_curves.png", "plots/curriculum_graph.png",
-            "plots/trajectories.png"} <= plots
+    assert {
+        "plots/success_per_round.png",
+        "plots/reward_curves.png",
+        "plots/curriculum_graph.png",
+        "plots/trajectories.png",
+    } <= plots
 
 
 def _interrupt_after_round(n: int):
     """An on_round callback that stops the run after round ``n`` as Ctrl-C would."""
+
     def on_round(record):
         if record.round == n:
             raise KeyboardInterrupt(f"stopped after round {n}")
+
     return on_round
 
 
-@pytest.mark.parametrize("extra", [
-    pytest.param((), id="default"),
-    pytest.param(("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
-                 id="extra_layouts", marks=pytest.mark.slow),
-])
+@pytest.mark.parametrize(
+    "extra",
+    [
+        pytest.param((), id="default"),
+        pytest.param(
+            ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
+            id="extra_layouts",
+            marks=pytest.mark.slow,
+        ),
+    ],
+)
 def test_interrupted_and_resumed_run_matches_an_uninterrupted_one(tmp_path, monkeypatch, extra):
     whole_dir, split_dir = tmp_path / "whole", tmp_path / "split"
     whole_dir.mkdir()
@@ -146,6 +178,7 @@ def _spy_on_training_worlds(monkeypatch) -> list[list[tuple[str, int]]]:
         world = original(self, layout, seed)
         worlds.append([(w.layout.name, w.num_robots) for w in getattr(world, "worlds", [world])])
         return world
+
     monkeypatch.setattr(TrainingWorlds, "build", spy)
     return worlds
 
@@ -157,8 +190,18 @@ def _scripted_validation(monkeypatch, rates_by_round):
 
     def validate(self):
         rate = rates_by_round[self.controller.round]  # rounds done so far = this round - 1
-        return [{"env": "V1", "success_rate": rate, "episodes": 8, "collision_rate": 0.0,
-                 "timeout_rate": 0.0, "immobile_rate": 1.0 - rate, "wall_s": 0.0}]
+        return [
+            {
+                "env": "V1",
+                "success_rate": rate,
+                "episodes": 8,
+                "collision_rate": 0.0,
+                "timeout_rate": 0.0,
+                "immobile_rate": 1.0 - rate,
+                "wall_s": 0.0,
+            }
+        ]
+
     monkeypatch.setattr(CurriculumTrainer, "_validate_in_order", validate)
 
 
@@ -167,8 +210,9 @@ def _greedy_weights(client, run_id, path, tmp_path):
 
 
 @pytest.mark.parametrize("final_network, expected_round", [("best", 2), ("last", 3)])
-def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, monkeypatch, final_network,
-                                                                    expected_round):
+def test_final_pass_scores_the_furthest_validated_round_or_the_last(
+    tmp_path, monkeypatch, final_network, expected_round
+):
     monkeypatch.chdir(tmp_path)
     _scripted_validation(monkeypatch, [0.25, 0.875, 0.5])
     result = train(smoke_cfg(tmp_path, f"curriculum.final_network={final_network}"))
@@ -191,28 +235,33 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(tmp_path, mo
         assert result.last is None and "last/mean_success_rate" not in run.data.metrics
 
 
-@pytest.mark.parametrize("override, message", [
-    ("curriculum.final_network=middle", "curriculum.final_network"),
-    ("curriculum.p_success=1.5", "p_success"),
-    ("curriculum.p_success=0", "p_success"),
-    ("curriculum.n_train=0", "n_train"),
-    ("validation.envs=[]", "validation.envs"),
-    ("validation.envs=[v1,nosuchlayout]", "nosuchlayout"),
-    ("agent.eps_final=1.5", "agent.eps_final"),
-    ("agent.batch_size=0", "agent.batch_size"),
-    ("agent.frames_per_round=-5", "agent.frames_per_round"),
-    ("curriculum.max_frames=0", "max_frames"),
-    ("logger.train_metrics_every=0", "logger.train_metrics_every"),
-    ("torch_threads=-1", "torch_threads"),
-    ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
-    ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
-    ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts is empty"),
-    (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,nosuchlayout]"), "nosuchlayout"),
-    (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[V4]"), "is a validation layout"),
-    # 0.05 of 8 robots is 0 robots for two layouts
-    (("curriculum.extra_fraction=0.05", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
-     "each needs at least one"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("curriculum.final_network=middle", "curriculum.final_network"),
+        ("curriculum.p_success=1.5", "p_success"),
+        ("curriculum.p_success=0", "p_success"),
+        ("curriculum.n_train=0", "n_train"),
+        ("validation.envs=[]", "validation.envs"),
+        ("validation.envs=[v1,nosuchlayout]", "nosuchlayout"),
+        ("agent.eps_final=1.5", "agent.eps_final"),
+        ("agent.batch_size=0", "agent.batch_size"),
+        ("agent.frames_per_round=-5", "agent.frames_per_round"),
+        ("curriculum.max_frames=0", "max_frames"),
+        ("logger.train_metrics_every=0", "logger.train_metrics_every"),
+        ("torch_threads=-1", "torch_threads"),
+        ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
+        ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
+        ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts is empty"),
+        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,nosuchlayout]"), "nosuchlayout"),
+        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[V4]"), "is a validation layout"),
+        # 0.05 of 8 robots is 0 robots for two layouts
+        (
+            ("curriculum.extra_fraction=0.05", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
+            "each needs at least one",
+        ),
+    ],
+)
 def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
     monkeypatch.chdir(tmp_path)
     overrides = override if isinstance(override, tuple) else (override,)
@@ -235,16 +284,24 @@ def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, m
         with pytest.raises(ConfigError, match=f"holds validation layout V1 \\({why}\\)"):
             train(smoke_cfg(tmp_path, f"curriculum.extra_fraction={fraction}", f"curriculum.extra_layouts=[{path}]"))
     with pytest.raises(ConfigError, match="list each layout once"):
-        train(smoke_cfg(tmp_path, f"curriculum.extra_fraction={fraction}",
-                        "curriculum.extra_layouts=[mixed_example,mixed_example]"))
+        train(
+            smoke_cfg(
+                tmp_path,
+                f"curriculum.extra_fraction={fraction}",
+                "curriculum.extra_layouts=[mixed_example,mixed_example]",
+            )
+        )
     assert not (tmp_path / "mlflow.db").exists()
 
 
 def test_extra_layouts_train_a_share_of_the_robots_every_round(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     worlds = _spy_on_training_worlds(monkeypatch)
-    result = train(smoke_cfg(tmp_path, "curriculum.extra_fraction=0.25",
-                             "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"))
+    result = train(
+        smoke_cfg(
+            tmp_path, "curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"
+        )
+    )
     assert [d["action"] for d in result.decisions[:2]] == ["new_env", "new_env"]  # T1 -> T2 -> T3
     extra = [("MIXED_EXAMPLE", 1), ("WAREHOUSE_VERTICAL", 1)]  # 0.25 of 8 robots, split evenly
     assert worlds == [[("T1", 6), *extra], [("T2", 6), *extra], [("T3", 6), *extra]]
@@ -267,9 +324,17 @@ def test_unknown_curriculum_kind_fails_at_compose(tmp_path, fbcl_cli):
 
 def test_train_cli_single_layout_smoke(tmp_path, fbcl_cli):
     out = tmp_path / "train.json"
-    result = fbcl_cli("train", "experiment=smoke", "curriculum=single", "obstacles=t2", "curriculum.max_rounds=1",
-                      f"out={out}", f"hydra.run.dir={tmp_path}/h",
-                      f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", cwd=tmp_path)
+    result = fbcl_cli(
+        "train",
+        "experiment=smoke",
+        "curriculum=single",
+        "obstacles=t2",
+        "curriculum.max_rounds=1",
+        f"out={out}",
+        f"hydra.run.dir={tmp_path}/h",
+        f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     payload = json.loads(out.read_text())
     assert payload["training_layouts"] == ["T2"] and payload["rounds"] == 1
@@ -278,9 +343,17 @@ def test_train_cli_single_layout_smoke(tmp_path, fbcl_cli):
 
 def test_multirun_sweep_is_a_parent_run_with_children(tmp_path, fbcl_cli):
     uri = f"sqlite:///{tmp_path}/mlflow.db"
-    result = fbcl_cli("train", "-m", "experiment=smoke", "seed=0,1", "curriculum.max_rounds=1",
-                      "validation.envs=[v1]", f"logger.tracking_uri={uri}",
-                      f"hydra.sweep.dir={tmp_path}/sweep", cwd=tmp_path)
+    result = fbcl_cli(
+        "train",
+        "-m",
+        "experiment=smoke",
+        "seed=0,1",
+        "curriculum.max_rounds=1",
+        "validation.envs=[v1]",
+        f"logger.tracking_uri={uri}",
+        f"hydra.sweep.dir={tmp_path}/sweep",
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr[-2000:]
     client = _client(tmp_path)
     runs = client.search_runs([client.get_experiment_by_name("fbcl").experiment_id])

@@ -115,8 +115,9 @@ def test_each_sensor_reads_distance_to_a_rectangle(world_factory, sensor):
     origin, u, a = _ray(pose, sensor)
     distance, width, height = 0.021, 0.06, 0.30
     centre = origin + (distance + width / 2) * u  # the near face is perpendicular to the ray
-    world = world_factory({"type": "rectangle", "x": float(centre[0]), "y": float(centre[1]),
-                           "width": width, "height": height, "yaw": a})
+    world = world_factory(
+        {"type": "rectangle", "x": float(centre[0]), "y": float(centre[1]), "width": width, "height": height, "yaw": a}
+    )
     world.reset(poses=[pose])
     assert world.sensors[0, sensor] == pytest.approx(distance, abs=1e-6)
 
@@ -132,8 +133,16 @@ def test_sensor_reads_oblique_hit_on_rotated_rectangle(world_factory):
     hit = origin + gap / math.cos(incidence) * u
     width = 0.08
     centre = hit + (width / 2) * n  # face passes through `hit`, normal n points into the box
-    world = world_factory({"type": "rectangle", "x": float(centre[0]), "y": float(centre[1]),
-                           "width": width, "height": 0.2, "yaw": face_normal})
+    world = world_factory(
+        {
+            "type": "rectangle",
+            "x": float(centre[0]),
+            "y": float(centre[1]),
+            "width": width,
+            "height": 0.2,
+            "yaw": face_normal,
+        }
+    )
     world.reset(poses=[pose])
     assert world.sensors[0, 7] == pytest.approx(gap / math.cos(incidence), abs=1e-6)
 
@@ -161,15 +170,20 @@ def test_big_batches_read_what_one_robot_reads(world_factory, world_spec, num_ro
     obstacle = {"type": "rectangle", "x": 1.0, "y": 1.0, "width": 0.4, "height": 0.1, "yaw": 0.0}
     rng = np.random.default_rng(0)
     # Below the shelf (its lower face at y = 0.95), 1 cm from it, facing anywhere.
-    poses = np.column_stack([rng.uniform(0.85, 1.15, num_robots), np.full(num_robots, 0.95 - R_ROBOT - 0.01),
-                             rng.uniform(-math.pi, math.pi, num_robots)])
+    poses = np.column_stack(
+        [
+            rng.uniform(0.85, 1.15, num_robots),
+            np.full(num_robots, 0.95 - R_ROBOT - 0.01),
+            rng.uniform(-math.pi, math.pi, num_robots),
+        ]
+    )
     spec = dataclasses.replace(world_spec, sync_robot_bodies=False)
     big = world_factory(obstacle, num_robots=num_robots, spec=spec)
     big.reset(poses=poses)
     alone = world_factory(obstacle, num_robots=1, spec=spec)
     picks = [0, 1, num_robots // 2, num_robots - 2, num_robots - 1]
     for i in picks:
-        alone.reset(poses=poses[i:i + 1])
+        alone.reset(poses=poses[i : i + 1])
         np.testing.assert_allclose(big.sensors[i], alone.sensors[0], atol=1e-9)
     assert (big.sensors < 0.0399).any(), "the poses must see the shelf, or the comparison is empty"
 
@@ -230,16 +244,18 @@ def test_collision_with_rotated_rectangle_corner(world_factory):
     half = 0.03
     corner_reach = half * math.sqrt(2)
     cx = 0.5 + 0.0157 + R_ROBOT + corner_reach + 0.0012
-    world = world_factory({"type": "rectangle", "x": cx, "y": 1.5, "width": 2 * half, "height": 2 * half,
-                           "yaw": math.pi / 4})
+    world = world_factory(
+        {"type": "rectangle", "x": cx, "y": 1.5, "width": 2 * half, "height": 2 * half, "yaw": math.pi / 4}
+    )
     world.reset(poses=[[0.5, 1.5, 0.0]])
     assert not world.step([FF]).terminated[0]
     world.reset(poses=[[0.5 + 0.0013, 1.5, 0.0]])
     assert world.step([FF]).outcome[0] == OUTCOME_ID["collision"]
 
 
-@pytest.mark.parametrize("pose", [(0.0357, 1.0, math.pi), (1.0, 1.9643, math.pi / 2),
-                                  (1.9643, 0.7, 0.0), (0.6, 0.0357, -math.pi / 2)])
+@pytest.mark.parametrize(
+    "pose", [(0.0357, 1.0, math.pi), (1.0, 1.9643, math.pi / 2), (1.9643, 0.7, 0.0), (0.6, 0.0357, -math.pi / 2)]
+)
 def test_walls_collide(world_factory, pose):
     """0.7 mm from each wall, one slow step (3.5 mm) into it is a collision."""
     world = world_factory()
@@ -324,8 +340,9 @@ def test_progress_and_step_reward(world_factory):
 
 def test_safe_state_bonus_only_when_nothing_is_seen(world_factory, world_spec):
     spec = dataclasses.replace(world_spec, safe_state_bonus=5.0)
-    world = world_factory({"type": "circle", "x": 0.5 + R_ROBOT + 0.02 + 0.05, "y": 0.5, "radius": 0.05},
-                          spec=spec, num_robots=2)
+    world = world_factory(
+        {"type": "circle", "x": 0.5 + R_ROBOT + 0.02 + 0.05, "y": 0.5, "radius": 0.05}, spec=spec, num_robots=2
+    )
     world.reset(poses=[[0.5, 0.5, 0.0], [1.0, 1.6, 0.0]])
     result = world.step([TL, TL])
     assert result.reward.tolist() == pytest.approx([-1.0, 4.0])
@@ -393,14 +410,19 @@ def test_obstacle_outside_arena_is_refused(world_factory):
         world_factory({"type": "circle", "x": 1.99, "y": 1.0, "radius": 0.05})
 
 
-@pytest.mark.parametrize("obstacle, message", [
-    ({"type": "circle", "x": 1.0, "y": 0.5}, r"obstacles\[0\]: missing field 'radius'"),
-    ({"type": "circle", "x": 1.0, "y": 0.5, "radius": -0.1}, r"obstacles\[0\]\.radius: -0\.1 must be > 0"),
-    ({"type": "hexagon", "x": 1.0, "y": 0.5}, r"obstacles\[0\]\.type: 'hexagon'"),
-    ({"type": "rectangle", "x": 1.0, "y": 0.5, "width": 0.1, "height": 0.1, "colour": "red"},
-     r"unknown field\(s\) \['colour'\]"),
-    ({"type": "circle", "x": "left", "y": 0.5, "radius": 0.1}, r"obstacles\[0\]\.x: 'left' is not a finite number"),
-])
+@pytest.mark.parametrize(
+    "obstacle, message",
+    [
+        ({"type": "circle", "x": 1.0, "y": 0.5}, r"obstacles\[0\]: missing field 'radius'"),
+        ({"type": "circle", "x": 1.0, "y": 0.5, "radius": -0.1}, r"obstacles\[0\]\.radius: -0\.1 must be > 0"),
+        ({"type": "hexagon", "x": 1.0, "y": 0.5}, r"obstacles\[0\]\.type: 'hexagon'"),
+        (
+            {"type": "rectangle", "x": 1.0, "y": 0.5, "width": 0.1, "height": 0.1, "colour": "red"},
+            r"unknown field\(s\) \['colour'\]",
+        ),
+        ({"type": "circle", "x": "left", "y": 0.5, "radius": 0.1}, r"obstacles\[0\]\.x: 'left' is not a finite number"),
+    ],
+)
 def test_malformed_layouts_get_clear_errors(obstacle, message):
     with pytest.raises(LayoutError, match=message):
         layout_from_dict({"name": "BAD", "obstacles": [obstacle]})

@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 import torch
+from conftest import make_layout
 from torchrl.envs.utils import check_env_specs
 
 from fbcl.envs import stacked_env
@@ -14,8 +15,6 @@ from fbcl.errors import ConfigError
 from fbcl.training.worlds import extra_robots
 from fbcl.world import World
 from fbcl.world.group import WorldGroup
-
-from conftest import make_layout
 
 CIRCLE = {"type": "circle", "x": 0.7, "y": 0.7, "radius": 0.1}
 BOX = {"type": "rectangle", "x": 1.4, "y": 0.6, "width": 0.3, "height": 0.1, "yaw": 0.4}
@@ -38,7 +37,7 @@ def test_a_group_steps_each_robot_as_its_own_world_would(robot, world_spec):
         assert grouped.num_robots == 9 and grouped.layout_names == ["A", "B", "C"]
         rng = np.random.default_rng(1)
         poses = _poses(9, rng)
-        expected = np.concatenate([w.reset(poses=poses[o:o + w.num_robots]) for w, o in zip(alone, offsets)])
+        expected = np.concatenate([w.reset(poses=poses[o : o + w.num_robots]) for w, o in zip(alone, offsets)])
         assert np.array_equal(grouped.reset(poses=poses), expected)
         for _ in range(40):
             active = np.flatnonzero(~np.concatenate([w.done for w in alone]))
@@ -53,8 +52,9 @@ def test_a_group_steps_each_robot_as_its_own_world_would(robot, world_spec):
                 if mine.size:
                     part = w.step(actions[mine], active[mine] - o)
                     for j, pos in enumerate(mine):
-                        want[pos] = [getattr(part, f)[j] for f in ("observation", "reward", "terminated",
-                                                                   "truncated", "outcome")]
+                        want[pos] = [
+                            getattr(part, f)[j] for f in ("observation", "reward", "terminated", "truncated", "outcome")
+                        ]
             for pos in range(active.size):
                 assert np.array_equal(got.observation[pos], want[pos][0])
                 assert [got.reward[pos], got.terminated[pos], got.truncated[pos], got.outcome[pos]] == want[pos][1:]
@@ -72,8 +72,9 @@ def test_a_group_seed_is_repeatable_and_gives_each_world_its_own_stream(robot, w
 
     def track(group_seed):
         layout = make_layout(name="A")
-        with WorldGroup([World(robot, spec, layout, 2, seed=0), World(robot, spec, layout, 2, seed=0)],
-                        seed=group_seed) as group:
+        with WorldGroup(
+            [World(robot, spec, layout, 2, seed=0), World(robot, spec, layout, 2, seed=0)], seed=group_seed
+        ) as group:
             group.reset(poses=np.tile([[0.5, 0.5, 0.3], [1.5, 0.5, 2.0]], (2, 1)))
             for _ in range(20):
                 group.step(np.zeros(4, dtype=np.int64))
@@ -121,8 +122,12 @@ def test_a_group_needs_one_robot_and_arena(robot, world_spec):
     twin = dataclasses.replace(robot)  # equal values, another object: accepted
     other = dataclasses.replace(robot, sensor_range=0.05)
     bigger = dataclasses.replace(world_spec, size=(3.0, 2.0))
-    worlds = [World(robot, world_spec, make_layout(name="A"), 1), World(twin, world_spec, make_layout(name="B"), 1),
-              World(other, world_spec, make_layout(name="C"), 1), World(robot, bigger, make_layout(name="D"), 1)]
+    worlds = [
+        World(robot, world_spec, make_layout(name="A"), 1),
+        World(twin, world_spec, make_layout(name="B"), 1),
+        World(other, world_spec, make_layout(name="C"), 1),
+        World(robot, bigger, make_layout(name="D"), 1),
+    ]
     try:
         assert WorldGroup(worlds[:2]).num_robots == 2
         for odd in worlds[2:]:
@@ -135,13 +140,16 @@ def test_a_group_needs_one_robot_and_arena(robot, world_spec):
             w.close()
 
 
-@pytest.mark.parametrize("robots, fraction, layouts, expected", [
-    (128, 0.25, 2, [16, 16]),
-    (128, 0.25, 3, [11, 11, 10]),   # 32 robots, the first layouts get the remainder
-    (8, 0.25, 2, [1, 1]),
-    (128, 0.0, 2, []),              # off
-    (128, 0.25, 0, []),             # nothing listed
-])
+@pytest.mark.parametrize(
+    "robots, fraction, layouts, expected",
+    [
+        (128, 0.25, 2, [16, 16]),
+        (128, 0.25, 3, [11, 11, 10]),  # 32 robots, the first layouts get the remainder
+        (8, 0.25, 2, [1, 1]),
+        (128, 0.0, 2, []),  # off
+        (128, 0.25, 0, []),  # nothing listed
+    ],
+)
 def test_extra_robots_split_the_share_evenly(robots, fraction, layouts, expected):
     assert extra_robots(robots, fraction, layouts) == expected
 

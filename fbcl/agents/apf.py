@@ -68,7 +68,7 @@ class ActionRoles:
     arc_right: int  # forward and clockwise (spin_right when the robot has none)
 
     @classmethod
-    def from_robot(cls, robot: RobotSpec) -> "ActionRoles":
+    def from_robot(cls, robot: RobotSpec) -> ActionRoles:
         left, right = robot.wheel_speeds[:, 0], robot.wheel_speeds[:, 1]
         v = 0.5 * (left + right)
         w = (right - left) / robot.axle_length
@@ -78,28 +78,34 @@ class ActionRoles:
         arc_l = np.flatnonzero((v > _EPS) & (w > _EPS))
         arc_r = np.flatnonzero((v > _EPS) & (w < -_EPS))
         if not straight.size or not spin_l.size or not spin_r.size:
-            raise ConfigError(f"policy=apf needs a straight forward action and in-place turns both ways "
-                              f"among robot.actions {list(robot.action_names)} (wheel speeds "
-                              f"{robot.wheel_speeds.tolist()} m/s)")
+            raise ConfigError(
+                f"policy=apf needs a straight forward action and in-place turns both ways "
+                f"among robot.actions {list(robot.action_names)} (wheel speeds "
+                f"{robot.wheel_speeds.tolist()} m/s)"
+            )
         # Several candidates of one role: the fastest straight, the slowest straight, the arc with the
         # tightest turn, the in-place turn as it comes first.
-        return cls(fast=int(straight[np.argmax(v[straight])]), slow=int(straight[np.argmin(v[straight])]),
-                   spin_left=int(spin_l[0]), spin_right=int(spin_r[0]),
-                   arc_left=int(arc_l[np.argmax(w[arc_l])]) if arc_l.size else int(spin_l[0]),
-                   arc_right=int(arc_r[np.argmin(w[arc_r])]) if arc_r.size else int(spin_r[0]))
+        return cls(
+            fast=int(straight[np.argmax(v[straight])]),
+            slow=int(straight[np.argmin(v[straight])]),
+            spin_left=int(spin_l[0]),
+            spin_right=int(spin_r[0]),
+            arc_left=int(arc_l[np.argmax(w[arc_l])]) if arc_l.size else int(spin_l[0]),
+            arc_right=int(arc_r[np.argmin(w[arc_r])]) if arc_r.size else int(spin_r[0]),
+        )
 
 
 def check_apf_config(cfg: ApfConfig) -> None:
-    checks = [("attractive_gain", cfg.attractive_gain > 0, "> 0"),
-              ("repulsive_gain", cfg.repulsive_gain >= 0, ">= 0 (m³)"),
-              ("influence_distance", cfg.influence_distance > 0, "> 0 (m)"),
-              ("min_distance", 0 < cfg.min_distance < cfg.influence_distance,
-               "in (0, influence_distance) (m)"),
-              ("turn_arc", 0 <= cfg.turn_arc <= cfg.turn_in_place, "in [0, turn_in_place] (rad)"),
-              ("turn_in_place", 0 <= cfg.turn_in_place <= np.pi, "in [0, π] (rad)"),
-              ("slow_distance", cfg.slow_distance >= 0, ">= 0 (m)"),
-              ("sensor_memory", isinstance(cfg.sensor_memory, int) and cfg.sensor_memory >= 1,
-               "an integer >= 1 (states)")]
+    checks = [
+        ("attractive_gain", cfg.attractive_gain > 0, "> 0"),
+        ("repulsive_gain", cfg.repulsive_gain >= 0, ">= 0 (m³)"),
+        ("influence_distance", cfg.influence_distance > 0, "> 0 (m)"),
+        ("min_distance", 0 < cfg.min_distance < cfg.influence_distance, "in (0, influence_distance) (m)"),
+        ("turn_arc", 0 <= cfg.turn_arc <= cfg.turn_in_place, "in [0, turn_in_place] (rad)"),
+        ("turn_in_place", 0 <= cfg.turn_in_place <= np.pi, "in [0, π] (rad)"),
+        ("slow_distance", cfg.slow_distance >= 0, ">= 0 (m)"),
+        ("sensor_memory", isinstance(cfg.sensor_memory, int) and cfg.sensor_memory >= 1, "an integer >= 1 (states)"),
+    ]
     for key, ok, allowed in checks:
         if not ok:
             raise ConfigError(f"policy.apf.{key}: {getattr(cfg, key)!r} must be {allowed}")
@@ -127,7 +133,7 @@ class ApfPolicy:
         ``sensor_memory`` states (an obstacle that slipped between two rays still pushes for a
         moment), +inf where a ray hit nothing (float32 stacks hold the range only approximately)."""
         k = max(1, min(self.cfg.sensor_memory, stack.shape[1] // self.obs_dim))
-        frames = stack[:, -k * self.obs_dim:].reshape(len(stack), k, self.obs_dim)
+        frames = stack[:, -k * self.obs_dim :].reshape(len(stack), k, self.obs_dim)
         rho = frames[:, :, 2:].min(axis=1).astype(np.float64)
         return np.where(rho >= self.robot.sensor_range - _NOTHING_TOL, np.inf, rho)
 
@@ -138,8 +144,9 @@ class ApfPolicy:
         fx = c.attractive_gain * np.cos(theta)
         fy = c.attractive_gain * np.sin(theta)
         near = np.maximum(rho, c.min_distance)
-        push = np.where(rho < c.influence_distance,
-                        c.repulsive_gain * (1.0 / near - 1.0 / c.influence_distance) / near ** 2, 0.0)
+        push = np.where(
+            rho < c.influence_distance, c.repulsive_gain * (1.0 / near - 1.0 / c.influence_distance) / near**2, 0.0
+        )
         fx -= push @ self._cos
         fy -= push @ self._sin
         return np.arctan2(fy, fx)
@@ -148,7 +155,7 @@ class ApfPolicy:
         stack = np.asarray(observation_stack)
         if stack.ndim != 2 or stack.shape[1] % self.obs_dim:
             raise ValueError(f"apf: expected (n, frames*{self.obs_dim}) stacks, got {stack.shape}")
-        state = stack[:, -self.obs_dim:]  # the newest state s_t
+        state = stack[:, -self.obs_dim :]  # the newest state s_t
         rho = self.readings(stack)
         phi = self.desired_heading(state[:, 1], rho)
         r, c = self.roles, self.cfg
@@ -158,13 +165,17 @@ class ApfPolicy:
             # The last step was a spin when the goal distance did not change but its bearing did;
             # the bearing fell when the robot turned left. Keep that direction while a spin is still
             # wanted: the sensors' discrete rays otherwise flip φ every step and the robot dithers.
-            prev = stack[:, -2 * self.obs_dim:-self.obs_dim]
+            prev = stack[:, -2 * self.obs_dim : -self.obs_dim]
             turned = wrap(state[:, 1].astype(np.float64) - prev[:, 1])
             spun = (np.abs(state[:, 0] - prev[:, 0]) < _SPIN_TRAVEL) & (np.abs(turned) > 1e-6)
             left = np.where(spin & spun, turned < 0, left)
         slow = rho[:, self._ahead].min(axis=1) < c.slow_distance
         return np.select(
             [spin, np.abs(phi) >= c.turn_arc, slow],
-            [np.where(left, r.spin_left, r.spin_right), np.where(left, r.arc_left, r.arc_right),
-             np.full(phi.shape, r.slow)],
-            np.full(phi.shape, r.fast)).astype(np.int64)
+            [
+                np.where(left, r.spin_left, r.spin_right),
+                np.where(left, r.arc_left, r.arc_right),
+                np.full(phi.shape, r.slow),
+            ],
+            np.full(phi.shape, r.fast),
+        ).astype(np.int64)

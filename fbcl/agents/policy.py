@@ -38,8 +38,7 @@ class Policy(Protocol):
 def policy_frames(policy: Any) -> int:
     frames = getattr(policy, "frames", DEFAULT_FRAMES)
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
-        raise ConfigError(f"policy {getattr(policy, 'name', policy)!r}: frames={frames!r} must be an "
-                          f"integer >= 1")
+        raise ConfigError(f"policy {getattr(policy, 'name', policy)!r}: frames={frames!r} must be an integer >= 1")
     return int(frames)
 
 
@@ -102,8 +101,10 @@ def policy_config(cfg: DictConfig) -> PolicyConfig:
     ``policy`` untyped), with a clear error when no policy is configured."""
     node = cfg.get("policy") if isinstance(cfg, DictConfig) else None
     if node is None:
-        raise ConfigError(f"policy: no policy configured; pick one with policy=<name> (or +policy=<name>), "
-                          f"allowed kinds: {list(POLICY_KINDS)}")
+        raise ConfigError(
+            f"policy: no policy configured; pick one with policy=<name> (or +policy=<name>), "
+            f"allowed kinds: {list(POLICY_KINDS)}"
+        )
     try:
         merged = OmegaConf.merge(OmegaConf.structured(PolicyConfig), node)
         typed = OmegaConf.to_object(merged)
@@ -119,11 +120,15 @@ def check_policy_config(pcfg: PolicyConfig) -> None:
         raise ConfigError(f"policy.kind: {pcfg.kind!r} is not a policy kind; allowed: {list(POLICY_KINDS)}")
     if pcfg.kind == "checkpoint":
         if not pcfg.path:
-            raise ConfigError("policy.path: policy=checkpoint needs a checkpoint, e.g. "
-                              "'policy.path=outputs/.../final.pt' or 'policy.path=runs:/RUN_ID/model/final.pt'")
+            raise ConfigError(
+                "policy.path: policy=checkpoint needs a checkpoint, e.g. "
+                "'policy.path=outputs/.../final.pt' or 'policy.path=runs:/RUN_ID/model/final.pt'"
+            )
         if "://" not in pcfg.path and ":/" not in pcfg.path and not Path(pcfg.path).is_file():
-            raise ConfigError(f"policy.path: {pcfg.path!r} is not a file (give a checkpoint file or "
-                              f"an MLflow artifact URI runs:/RUN_ID/PATH)")
+            raise ConfigError(
+                f"policy.path: {pcfg.path!r} is not a file (give a checkpoint file or "
+                f"an MLflow artifact URI runs:/RUN_ID/PATH)"
+            )
     if pcfg.kind == "apf":
         from fbcl.agents.apf import check_apf_config
 
@@ -146,11 +151,13 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
         from fbcl.agents.dqn.checkpoint import load_greedy_policy
 
         device = pcfg.device or str(cfg.device)
-        policy = load_greedy_policy(pcfg.path, robot.stack_dim, robot.n_actions, device=device,
-                                    cfg=cfg)  # cfg: the tracking URI for runs:/
+        policy = load_greedy_policy(
+            pcfg.path, robot.stack_dim, robot.n_actions, device=device, cfg=cfg
+        )  # cfg: the tracking URI for runs:/
     if pcfg.name:
         policy.name = pcfg.name
     if not isinstance(policy, Policy):
-        raise ConfigError(f"policy.kind={pcfg.kind!r} built {type(policy).__name__}, which lacks "
-                          f"`name` or `act(observation_stack)`")
+        raise ConfigError(
+            f"policy.kind={pcfg.kind!r} built {type(policy).__name__}, which lacks `name` or `act(observation_stack)`"
+        )
     return policy

@@ -19,25 +19,32 @@ OUT = (".json",)
 
 def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     """What ``fbcl bench env`` reads: bench.*, the robot and the world (its layout is bench.obstacles)."""
-    return Reads(frozenset({"bench", "robot", "world"}), {
-        "obstacles": "{job} benchmarks the layout bench.obstacles and never reads obstacles; set "
-                     "bench.obstacles={ref}",
-        "policy": "{job} drives random actions and never reads policy; use fbcl rollout or fbcl validate",
-        "rollout": "{job} plays episodes from the environment's own starts and never reads rollout; use fbcl rollout",
-        "agent": "{job} times the environment only and never reads agent (fbcl train's DQN); use fbcl train",
-        "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
-        "validation": "{job} never validates and never reads validation; use fbcl validate",
-        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
-        "resume": "{job} records no MLflow run and never reads resume; drop it",
-    })
+    return Reads(
+        frozenset({"bench", "robot", "world"}),
+        {
+            "obstacles": "{job} benchmarks the layout bench.obstacles and never reads obstacles; set "
+            "bench.obstacles={ref}",
+            "policy": "{job} drives random actions and never reads policy; use fbcl rollout or fbcl validate",
+            "rollout": "{job} plays episodes from the env's own starts and never reads rollout; use fbcl rollout",
+            "agent": "{job} times the environment only and never reads agent (fbcl train's DQN); use fbcl train",
+            "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
+            "validation": "{job} never validates and never reads validation; use fbcl validate",
+            "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+            "resume": "{job} records no MLflow run and never reads resume; drop it",
+        },
+    )
 
 
 def machine() -> dict[str, Any]:
     import os
 
-    return {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-            "python": platform.python_version(), "torch": torch.__version__,
-            "torch_threads": torch.get_num_threads()}
+    return {
+        "cpu": platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "torch": torch.__version__,
+        "torch_threads": torch.get_num_threads(),
+    }
 
 
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
@@ -55,15 +62,28 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
 
     torch.set_num_threads(int(cfg.torch_threads))
     layout = resolve_layout_ref(str(cfg.bench.obstacles))
-    rows = [bench_env(cfg, layout, n, int(cfg.bench.steps), int(cfg.bench.warmup),
-                      int(cfg.bench.repeats), seed=int(cfg.seed)) for n in robots]
+    rows = [
+        bench_env(
+            cfg, layout, n, int(cfg.bench.steps), int(cfg.bench.warmup), int(cfg.bench.repeats), seed=int(cfg.seed)
+        )
+        for n in robots
+    ]
     base = rows[0].robot_steps_per_s / rows[0].robots if rows[0].robots == 1 else None
-    table = [(r.robots, round(r.robot_steps_per_s), round(r.floor_robot_steps_per_s),
-              r.robot_steps_per_s / r.floor_robot_steps_per_s,
-              None if base is None else r.robot_steps_per_s / base, r.env_step_ms)
-             for r in rows]
-    show(f"fbcl bench env: layout {layout.name} ({len(layout.obstacles)} obstacles), "
-         f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}")
+    table = [
+        (
+            r.robots,
+            round(r.robot_steps_per_s),
+            round(r.floor_robot_steps_per_s),
+            r.robot_steps_per_s / r.floor_robot_steps_per_s,
+            None if base is None else r.robot_steps_per_s / base,
+            r.env_step_ms,
+        )
+        for r in rows
+    ]
+    show(
+        f"fbcl bench env: layout {layout.name} ({len(layout.obstacles)} obstacles), "
+        f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}"
+    )
     show(format_table(table, ["robots", "robot_steps/s", "floor/s", "of_floor", "x_vs_N=1", "step_ms"]))
     payload = {"layout": layout.name, "machine": machine(), "results": [r.to_dict() for r in rows]}
     if out is not None:

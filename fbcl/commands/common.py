@@ -21,16 +21,16 @@ from fbcl.world.robot import specs_from_config
 log = logging.getLogger(__name__)
 
 
-def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1,
-               seed: int | None = None) -> World:
+def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1, seed: int | None = None) -> World:
     """A World over ``layout`` (default: the config's ``obstacles``) with the config's physics."""
     layout = layout if layout is not None else layout_from_config(cfg.obstacles, **arena_params(cfg))
     robot, world = specs_from_config(cfg, layout)
     return World(robot, world, layout, num_robots, seed=cfg.seed if seed is None else seed)
 
 
-def output_path(cfg: DictConfig, suffixes: Sequence[str] = (), *, what: str = "", directory: str = "",
-                required: str = "") -> Path | None:
+def output_path(
+    cfg: DictConfig, suffixes: Sequence[str] = (), *, what: str = "", directory: str = "", required: str = ""
+) -> Path | None:
     """``out=PATH``, the one place it is read, checked before any work is done; None when unset.
 
     A file ending in one of ``suffixes`` (any case; ``what`` says what it holds). With
@@ -55,8 +55,9 @@ def output_path(cfg: DictConfig, suffixes: Sequence[str] = (), *, what: str = ""
         return path
     what_text = f" ({what})" if what else ""
     if directory and suffixes:
-        raise ConfigError(f"out: {text!r} must end in {' or '.join(suffixes)}{what_text} or / (a directory "
-                          f"for {directory})")
+        raise ConfigError(
+            f"out: {text!r} must end in {' or '.join(suffixes)}{what_text} or / (a directory for {directory})"
+        )
     if directory:
         raise ConfigError(f"out: {text!r} must be a directory ({directory}), not a file")
     raise ConfigError(f"out: {text!r} must end in one of {list(suffixes)}{what_text}")
@@ -84,11 +85,14 @@ def _json_default(value: Any) -> Any:
 
 def format_table(rows: Iterable[Sequence[Any]], headers: Sequence[str]) -> str:
     """A plain aligned text table; floats get 4 significant decimals."""
+
     def cell(v: Any) -> str:
         if v is None:
             return "-"
         if isinstance(v, float):
-            return "nan" if math.isnan(v) else f"{v:.4g}" if abs(v) >= 1e4 else f"{v:.4f}".rstrip("0").rstrip(".") or "0"
+            return (
+                "nan" if math.isnan(v) else f"{v:.4g}" if abs(v) >= 1e4 else f"{v:.4f}".rstrip("0").rstrip(".") or "0"
+            )
         return str(v)
 
     body = [[cell(v) for v in row] for row in rows]

@@ -66,27 +66,33 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     if verb == "list":
         keys = {"validation.envs"}  # the suite column
         del why["validation.starts"]
-        why.update({
-            "obstacles": "{job} lists every layout in conf/obstacles/ and never reads obstacles; see one "
-                         "with fbcl layouts export obstacles=NAME",
-            "validation": "{job} marks the suite's layouts (validation.envs) and never reads {key}",
-            "world": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
-            "robot": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
-        })
+        why.update(
+            {
+                "obstacles": "{job} lists every layout in conf/obstacles/ and never reads obstacles; see one "
+                "with fbcl layouts export obstacles=NAME",
+                "validation": "{job} marks the suite's layouts (validation.envs) and never reads {key}",
+                "world": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
+                "robot": "{job} loads the layouts unchecked and never reads {key}; use fbcl layouts check",
+            }
+        )
     elif verb == "check" and cfg.obstacles.file:
         keys = {"obstacles.file", *ARENA, *STARTS}
-        why.update({
-            "obstacles": "{job} with obstacles.file checks that file only and never reads {key}; drop it",
-            "validation": "{job} with obstacles.file checks that file (with the start protocol "
-                          "validation.starts) and never reads {key}; drop obstacles.file to check the suite",
-        })
+        why.update(
+            {
+                "obstacles": "{job} with obstacles.file checks that file only and never reads {key}; drop it",
+                "validation": "{job} with obstacles.file checks that file (with the start protocol "
+                "validation.starts) and never reads {key}; drop obstacles.file to check the suite",
+            }
+        )
     elif verb == "check":
         keys = {"validation", *ARENA}
-        why.update({
-            "obstacles": "{job} without obstacles.file checks every layout in conf/obstacles/ and the suite's "
-                         "files and never reads obstacles; check one file with obstacles.file=PATH "
-                         "(conf/obstacles/NAME.yaml for a named one)",
-        })
+        why.update(
+            {
+                "obstacles": "{job} without obstacles.file checks every layout in conf/obstacles/ and the suite's "
+                "files and never reads obstacles; check one file with obstacles.file=PATH "
+                "(conf/obstacles/NAME.yaml for a named one)",
+            }
+        )
     elif verb == "export":
         keys = {"obstacles", *ARENA}
     elif verb == "show":
@@ -96,11 +102,13 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
         keys = {"obstacles", "mutation", *ARENA}
     elif verb == "gallery":
         keys = {"validation.envs", "validation.name", *ARENA, *STARTS}
-        why.update({
-            "obstacles": "{job} draws T1-T4 and the suite (validation.envs) and never reads obstacles; "
-                         "picture one layout with fbcl layouts show obstacles=NAME out=FILE.png",
-            "validation": "{job} draws the suite (validation.envs) with its starts and never reads {key}",
-        })
+        why.update(
+            {
+                "obstacles": "{job} draws T1-T4 and the suite (validation.envs) and never reads obstacles; "
+                "picture one layout with fbcl layouts show obstacles=NAME out=FILE.png",
+                "validation": "{job} draws the suite (validation.envs) with its starts and never reads {key}",
+            }
+        )
     else:  # an unknown verb: run() names it
         keys = {"obstacles", "validation", "mutation", *ARENA}
     return Reads(frozenset(keys), why)
@@ -134,8 +142,11 @@ def _suite_starts(cfg: DictConfig, layout: Layout) -> tuple[np.ndarray, np.ndarr
 
     arena = arena_params(cfg)
     starts = validation_starts(cfg.validation, layout, arena["robot_radius"], arena["size"])
-    moved = (np.empty(0, dtype=int) if layout.starts is not None else
-             moved_starts(cfg.validation, layout, arena["robot_radius"], arena["size"]))
+    moved = (
+        np.empty(0, dtype=int)
+        if layout.starts is not None
+        else moved_starts(cfg.validation, layout, arena["robot_radius"], arena["size"])
+    )
     return starts, moved
 
 
@@ -156,18 +167,38 @@ def _list(cfg: DictConfig) -> dict[str, Any]:
     for name, path in available_layouts().items():
         try:
             layout = layout_from_config(_read(path), check=False)
-            record = {"name": name, "file": path.name, "stored": _stored(path),
-                      "obstacles": len(layout.obstacles), "circles": len(layout.circles),
-                      "rectangles": len(layout.rectangles), "min_gap": layout.min_gap,
-                      "kind": _kind(layout), "suite": suite.index(name) + 1 if name in suite else None}
+            record = {
+                "name": name,
+                "file": path.name,
+                "stored": _stored(path),
+                "obstacles": len(layout.obstacles),
+                "circles": len(layout.circles),
+                "rectangles": len(layout.rectangles),
+                "min_gap": layout.min_gap,
+                "kind": _kind(layout),
+                "suite": suite.index(name) + 1 if name in suite else None,
+            }
         except LayoutError as exc:
             record = {"name": name, "file": path.name, "error": str(exc)}
         records.append(record)
-        rows.append((record["name"], record["file"], record.get("stored", "ERROR"), record.get("obstacles"),
-                     record.get("circles"), record.get("rectangles"), record.get("min_gap"),
-                     record.get("kind", record.get("error")), record.get("suite")))
-    show(format_table(rows, ["name", "file", "stored", "obstacles", "circles", "rects", "min_gap m",
-                             "source", "suite #"]))
+        rows.append(
+            (
+                record["name"],
+                record["file"],
+                record.get("stored", "ERROR"),
+                record.get("obstacles"),
+                record.get("circles"),
+                record.get("rectangles"),
+                record.get("min_gap"),
+                record.get("kind", record.get("error")),
+                record.get("suite"),
+            )
+        )
+    show(
+        format_table(
+            rows, ["name", "file", "stored", "obstacles", "circles", "rects", "min_gap m", "source", "suite #"]
+        )
+    )
     return {"layouts": records}
 
 
@@ -189,8 +220,13 @@ def _check_one(cfg: DictConfig, label: str, load) -> dict[str, Any]:
     except LayoutError as exc:
         record["violations"] = [f"cannot load: {exc}"]
         return record
-    record.update(name=layout.name, obstacles=len(layout.obstacles), min_gap=layout.min_gap,
-                  measured_gap=min_pair_gap(layout.obstacles), goal_clearance=_goal_clearance(layout, arena))
+    record.update(
+        name=layout.name,
+        obstacles=len(layout.obstacles),
+        min_gap=layout.min_gap,
+        measured_gap=min_pair_gap(layout.obstacles),
+        goal_clearance=_goal_clearance(layout, arena),
+    )
     problems = layout_violations(layout, **arena)
     if not problems:  # start protocol and reachability only mean something for a sound layout
         try:
@@ -199,9 +235,11 @@ def _check_one(cfg: DictConfig, label: str, load) -> dict[str, Any]:
             record.update(starts=len(starts), moved=len(moved), reachable=int(reach.sum()))
             if not reach.all():
                 bad = np.nonzero(~reach)[0]
-                problems.append(f"validation starts {bad[:20].tolist()}{' ...' if len(bad) > 20 else ''} "
-                                f"({len(bad)} of {len(starts)}) cannot reach the goal region (flood fill "
-                                f"of the robot's free space, 5 mm cells, 2.5 mm clearance)")
+                problems.append(
+                    f"validation starts {bad[:20].tolist()}{' ...' if len(bad) > 20 else ''} "
+                    f"({len(bad)} of {len(starts)}) cannot reach the goal region (flood fill "
+                    f"of the robot's free space, 5 mm cells, 2.5 mm clearance)"
+                )
         except LayoutError as exc:
             problems.append(str(exc))
     record["violations"] = problems
@@ -223,11 +261,36 @@ def _check(cfg: DictConfig) -> dict[str, Any]:
             if is_layout_file(ref):
                 targets.append((str(ref), lambda r=str(ref): load_layout_file(r)))
     records = [_check_one(cfg, label, load) for label, load in targets]
-    rows = [(r["name"], r.get("obstacles"), r.get("min_gap"), r.get("measured_gap"), r.get("goal_clearance"),
-             r.get("starts"), r.get("moved"), r.get("reachable"),
-             "ok" if not r["violations"] else f"{len(r['violations'])} violation(s)") for r in records]
-    show(format_table(rows, ["layout", "obstacles", "min_gap m", "measured gap m", "goal clear m",
-                             "starts", "moved", "reachable", "status"]))
+    rows = [
+        (
+            r["name"],
+            r.get("obstacles"),
+            r.get("min_gap"),
+            r.get("measured_gap"),
+            r.get("goal_clearance"),
+            r.get("starts"),
+            r.get("moved"),
+            r.get("reachable"),
+            "ok" if not r["violations"] else f"{len(r['violations'])} violation(s)",
+        )
+        for r in records
+    ]
+    show(
+        format_table(
+            rows,
+            [
+                "layout",
+                "obstacles",
+                "min_gap m",
+                "measured gap m",
+                "goal clear m",
+                "starts",
+                "moved",
+                "reachable",
+                "status",
+            ],
+        )
+    )
     bad = [r for r in records if r["violations"]]
     for r in bad:
         show(f"\n{r['name']}:\n  - " + "\n  - ".join(r["violations"]))
@@ -247,8 +310,12 @@ def _export(cfg: DictConfig) -> dict[str, Any]:
         log.info("wrote %s", out)
     else:
         show(layout.to_yaml().rstrip())
-    show(format_table([(layout.name, len(layout.obstacles), _kind(layout), str(out) if out else "-")],
-                      ["layout", "obstacles", "source", "out"]))
+    show(
+        format_table(
+            [(layout.name, len(layout.obstacles), _kind(layout), str(out) if out else "-")],
+            ["layout", "obstacles", "source", "out"],
+        )
+    )
     return {"layout": layout.to_dict(), "out": str(out) if out else None}
 
 
@@ -259,10 +326,21 @@ def _show(cfg: DictConfig) -> dict[str, Any]:
     layout = _layout(cfg)
     arena = arena_params(cfg)
     starts, moved = _suite_starts(cfg, layout)
-    render_layout_png(layout, out, starts=starts, moved=moved, size=arena["size"], goal=arena["goal"],
-                      goal_radius=arena["goal_radius"])
-    show(format_table([(layout.name, len(layout.obstacles), len(starts), len(moved), str(out))],
-                      ["layout", "obstacles", "starts", "moved starts", "out"]))
+    render_layout_png(
+        layout,
+        out,
+        starts=starts,
+        moved=moved,
+        size=arena["size"],
+        goal=arena["goal"],
+        goal_radius=arena["goal_radius"],
+    )
+    show(
+        format_table(
+            [(layout.name, len(layout.obstacles), len(starts), len(moved), str(out))],
+            ["layout", "obstacles", "starts", "moved starts", "out"],
+        )
+    )
     return {"layout": layout.name, "starts": len(starts), "moved": moved.tolist(), "out": str(out)}
 
 
@@ -279,16 +357,35 @@ def _mutate(cfg: DictConfig) -> dict[str, Any]:
     if out is not None:
         child.save(out)
         png = out.with_suffix(".png")
-        render_layout_png(child, png, size=arena["size"], goal=arena["goal"], goal_radius=arena["goal_radius"],
-                          title=f"{child.name}: Algorithm 2 from {parent.name}, seed {seed}")
+        render_layout_png(
+            child,
+            png,
+            size=arena["size"],
+            goal=arena["goal"],
+            goal_radius=arena["goal_radius"],
+            title=f"{child.name}: Algorithm 2 from {parent.name}, seed {seed}",
+        )
     else:
         show(child.to_yaml().rstrip())
     src = child.source
-    show(format_table([(parent.name, child.name, src["n_parent"], src["count_change"], src["n"],
-                        len(src["duplicated"]), len(src["dropped"]), src["attempts_total"],
-                        str(out) if out else "-")],
-                      ["parent", "layout", "n parent", "round(N(0,σn²))", "n", "duplicated", "dropped",
-                       "draws", "out"]))
+    show(
+        format_table(
+            [
+                (
+                    parent.name,
+                    child.name,
+                    src["n_parent"],
+                    src["count_change"],
+                    src["n"],
+                    len(src["duplicated"]),
+                    len(src["dropped"]),
+                    src["attempts_total"],
+                    str(out) if out else "-",
+                )
+            ],
+            ["parent", "layout", "n parent", "round(N(0,σn²))", "n", "duplicated", "dropped", "draws", "out"],
+        )
+    )
     return {"layout": child.to_dict(), "out": str(out) if out else None, "png": str(png) if png else None}
 
 
@@ -296,8 +393,12 @@ def _gallery(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.render import render_gallery, render_layout_png
     from fbcl.layouts.suite import load_suite, resolve_layout_ref
 
-    out = output_path(cfg, what="directory of PNGs", required="docs/img/layouts",
-                      directory="the gallery writes one PNG per layout plus training.png and validation.png")
+    out = output_path(
+        cfg,
+        what="directory of PNGs",
+        required="docs/img/layouts",
+        directory="the gallery writes one PNG per layout plus training.png and validation.png",
+    )
     suite_envs(cfg.validation)
     arena = arena_params(cfg)
     draw = {"size": arena["size"], "goal": arena["goal"], "goal_radius": arena["goal_radius"]}
@@ -313,23 +414,31 @@ def _gallery(cfg: DictConfig) -> dict[str, Any]:
         starts, moved = _suite_starts(cfg, layout)
         val_starts.append(starts)
         path = render_layout_png(layout, out / f"{layout.name.lower()}.png", starts=starts, moved=moved, **draw)
-        rows.append((layout.name, "validation", len(layout.obstacles), len(moved), str(path),
-                     path.stat().st_size // 1024))
+        rows.append(
+            (layout.name, "validation", len(layout.obstacles), len(moved), str(path), path.stat().st_size // 1024)
+        )
         files.append(str(path))
     for name, layouts, ncols, title in (
-            ("training.png", training, 4, "Training layouts T1-T4 (paper Fig. 3)"),
-            ("validation.png", validation, 3, f"Validation suite '{cfg.validation.name}' (paper Fig. 4)")):
-        path = render_gallery(layouts, out / name, ncols=min(ncols, len(layouts)), suptitle=title,
-                              starts=val_starts if layouts is validation else None, **draw)
-        rows.append((name, "gallery", sum(len(x.obstacles) for x in layouts), "-", str(path),
-                     path.stat().st_size // 1024))
+        ("training.png", training, 4, "Training layouts T1-T4 (paper Fig. 3)"),
+        ("validation.png", validation, 3, f"Validation suite '{cfg.validation.name}' (paper Fig. 4)"),
+    ):
+        path = render_gallery(
+            layouts,
+            out / name,
+            ncols=min(ncols, len(layouts)),
+            suptitle=title,
+            starts=val_starts if layouts is validation else None,
+            **draw,
+        )
+        rows.append(
+            (name, "gallery", sum(len(x.obstacles) for x in layouts), "-", str(path), path.stat().st_size // 1024)
+        )
         files.append(str(path))
     show(format_table(rows, ["layout", "role", "obstacles", "moved starts", "file", "KB"]))
     return {"files": files}
 
 
-_VERBS = {"list": _list, "check": _check, "export": _export, "show": _show, "mutate": _mutate,
-          "gallery": _gallery}
+_VERBS = {"list": _list, "check": _check, "export": _export, "show": _show, "mutate": _mutate, "gallery": _gallery}
 
 
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:

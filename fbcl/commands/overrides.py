@@ -37,7 +37,7 @@ OWNERS = {
     "robot": "the robot model",
     "world": "the arena and episode rules",
     "obstacles": "the one layout of fbcl rollout, fbcl layouts export/show/mutate and fbcl train with "
-                 "curriculum=single",
+    "curriculum=single",
     "validation": "the suite of fbcl validate and fbcl train, and the starts of fbcl layouts",
     "agent": "fbcl train's DQN",
     "curriculum": "fbcl train's curriculum",
@@ -75,8 +75,13 @@ def normalize(key: str) -> str:
 
 # The policy kind each policy.* field belongs to (fbcl.config.policy); a field not named here is
 # read by every kind.
-POLICY_FIELD_KIND = {"apf": "apf", "path": "checkpoint", "device": "checkpoint", "turn_hysteresis": "checkpoint",
-                     "seed": "random"}
+POLICY_FIELD_KIND = {
+    "apf": "apf",
+    "path": "checkpoint",
+    "device": "checkpoint",
+    "turn_hysteresis": "checkpoint",
+    "seed": "random",
+}
 
 
 def policy_reads(kind: str) -> tuple[set[str], dict[str, Why]]:
@@ -91,8 +96,10 @@ def policy_reads(kind: str) -> tuple[set[str], dict[str, Why]]:
         if owner == kind:
             keys.add(f"policy.{f.name}")
         else:
-            why[f"policy.{f.name}"] = (f"{{job}} with policy={kind} never reads policy.{f.name} (a "
-                                       f"policy={owner} setting); add policy={owner} to use it")
+            why[f"policy.{f.name}"] = (
+                f"{{job}} with policy={kind} never reads policy.{f.name} (a "
+                f"policy={owner} setting); add policy={owner} to use it"
+            )
     return keys, why
 
 
@@ -129,8 +136,9 @@ def unread_overrides(overrides: Sequence[str], reads: Reads, job: str) -> list[s
         else:
             owner = f" ({OWNERS[section]})" if section in OWNERS else ""
             read = ", ".join(sorted(reads.keys))
-            why = (f"{{job}} never reads {section}{owner}; drop it ({{job}} reads {read}, and "
-                   f"{', '.join(sorted(ALWAYS))})")
+            why = (
+                f"{{job}} never reads {section}{owner}; drop it ({{job}} reads {read}, and {', '.join(sorted(ALWAYS))})"
+            )
         ref = value if value and section == "obstacles" and key in ("obstacles", "obstacles.file") else "NAME"
         text_why = why(key, value) if callable(why) else why.format(key=key, value=value, ref=ref, job=f"fbcl {job}")
         problems.append(f"{key}: {text_why}")
@@ -183,5 +191,6 @@ def check_sweep(overrides: Sequence[str], reads_of: Callable[[object], Reads], j
             continue
         problems = unread_overrides(job_overrides, reads_of(cfg), job)
         if problems:
-            raise ConfigError("\n".join(problems) + f"\n(in the -m sweep's job {' '.join(job_overrides)}; "
-                              f"no job was started)")
+            raise ConfigError(
+                "\n".join(problems) + f"\n(in the -m sweep's job {' '.join(job_overrides)}; no job was started)"
+            )

@@ -42,30 +42,35 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     keys: set[str] = {"obstacles", "robot", "world", "rollout.start", "rollout.actions"}
     why: dict[str, Why] = {}
     if cfg.rollout.actions is not None:
-        scripted = ("{job} with rollout.actions plays those actions and never reads {key}; drop "
-                    "rollout.actions (or set rollout.actions=null) to drive the robots by the policy")
+        scripted = (
+            "{job} with rollout.actions plays those actions and never reads {key}; drop "
+            "rollout.actions (or set rollout.actions=null) to drive the robots by the policy"
+        )
         why.update({"policy": scripted, "rollout.max_steps": scripted})
     else:
         policy_keys, why = policy_reads(str(cfg.policy.kind))
         keys |= policy_keys | {"rollout.max_steps"}
-    why.update({
-        "validation": "{job} starts from rollout.start in obstacles and never reads validation; set "
-                      "'rollout.start=[x,y,heading]' and obstacles=NAME, or play the suite with fbcl validate",
-        "agent": "{job} never trains and never reads agent (fbcl train's DQN); roll out a trained network with "
-                 "policy=checkpoint policy.path=PATH",
-        "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
-        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
-        "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
-        "resume": "{job} records no MLflow run and never reads resume; drop it",
-    })
+    why.update(
+        {
+            "validation": "{job} starts from rollout.start in obstacles and never reads validation; set "
+            "'rollout.start=[x,y,heading]' and obstacles=NAME, or play the suite with fbcl validate",
+            "agent": "{job} never trains and never reads agent (fbcl train's DQN); roll out a trained network with "
+            "policy=checkpoint policy.path=PATH",
+            "curriculum": "{job} never trains and never reads curriculum (fbcl train's); use fbcl train",
+            "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+            "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+            "resume": "{job} records no MLflow run and never reads resume; drop it",
+        }
+    )
     return Reads(frozenset(keys), why)
 
 
 def _starts(cfg: DictConfig) -> np.ndarray:
     start = cfg.rollout.start
     if start is None:
-        raise ConfigError("rollout.start: give a start pose [x, y, heading] (m, m, rad), "
-                          "e.g. 'rollout.start=[0.5,1.0,0.0]'")
+        raise ConfigError(
+            "rollout.start: give a start pose [x, y, heading] (m, m, rad), e.g. 'rollout.start=[0.5,1.0,0.0]'"
+        )
     raw = OmegaConf.to_container(start, resolve=True) if not isinstance(start, list) else start
     try:
         arr = np.asarray(raw, dtype=np.float64)
@@ -79,13 +84,20 @@ def _starts(cfg: DictConfig) -> np.ndarray:
 
 
 def _step_record(world, i: int, reward: float, done: bool, outcome: int) -> dict[str, Any]:
-    return {"x": float(world.x[i]), "y": float(world.y[i]), "heading": float(world.heading[i]),
-            "sensors": [float(v) for v in world.sensors[i]], "reward": float(reward),
-            "done": bool(done), "reason": None if outcome == 0 else OUTCOMES[outcome]}
+    return {
+        "x": float(world.x[i]),
+        "y": float(world.y[i]),
+        "heading": float(world.heading[i]),
+        "sensors": [float(v) for v in world.sensors[i]],
+        "reward": float(reward),
+        "done": bool(done),
+        "reason": None if outcome == 0 else OUTCOMES[outcome],
+    }
 
 
-def _scripted(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
-              ) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
+def _scripted(
+    cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
+) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
     actions = robot.action_index(list(cfg.rollout.actions), key="rollout.actions")
     with make_world(cfg, num_robots=len(starts)) as world:
         world.check_poses(starts, key="rollout.start")
@@ -100,14 +112,17 @@ def _scripted(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
             for k, i in enumerate(active):
                 trajectories[i].append(_step_record(world, i, result.reward[k], done[k], result.outcome[k]))
             active = active[~done]
-        payload: dict[str, Any] = {"layout": world.layout.name,
-                                   "actions": [robot.action_names[a] for a in actions],
-                                   "steps": trajectories[0]}
+        payload: dict[str, Any] = {
+            "layout": world.layout.name,
+            "actions": [robot.action_names[a] for a in actions],
+            "steps": trajectories[0],
+        }
     return payload, trajectories, world
 
 
-def _policy_driven(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
-                   ) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
+def _policy_driven(
+    cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
+) -> tuple[dict[str, Any], list[list[dict[str, Any]]], World]:
     from fbcl.agents.policy import check_policy_config, policy_config, policy_from_config
     from fbcl.evaluation.runner import play
     from fbcl.layouts.resolve import arena_params, layout_from_config
@@ -131,20 +146,32 @@ def _policy_driven(cfg: DictConfig, robot: RobotSpec, starts: np.ndarray
                     trajectories[i].append({**_step_record(world, i, 0.0, False, 0), "action": None})
                 continue
             for k, i in enumerate(active):  # a handful of robots: per-robot records are fine here
-                trajectories[i].append({**_step_record(world, i, result.reward[k], done[k], result.outcome[k]),
-                                        "action": robot.action_names[actions[k]]})
+                trajectories[i].append(
+                    {
+                        **_step_record(world, i, result.reward[k], done[k], result.outcome[k]),
+                        "action": robot.action_names[actions[k]],
+                    }
+                )
         payload = {"layout": world.layout.name, "policy": policy.name, "steps": trajectories[0]}
     return payload, trajectories, world
 
 
-def _figure(path: Path, world: World, starts: np.ndarray, trajectories: list[list[dict[str, Any]]],
-            title: str) -> Path:
+def _figure(path: Path, world: World, starts: np.ndarray, trajectories: list[list[dict[str, Any]]], title: str) -> Path:
     from fbcl.evaluation.figures import rollout_figure
 
     paths = [np.array([[s["x"], s["y"]] for s in steps]) for steps in trajectories]
     reasons = [steps[-1]["reason"] for steps in trajectories]
-    return rollout_figure(world.layout, starts, paths, reasons, path, size=world.spec.size,
-                          goal=tuple(world.goal), goal_radius=world.spec.goal_radius, title=title)
+    return rollout_figure(
+        world.layout,
+        starts,
+        paths,
+        reasons,
+        path,
+        size=world.spec.size,
+        goal=tuple(world.goal),
+        goal_radius=world.spec.goal_radius,
+        title=title,
+    )
 
 
 def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
@@ -152,19 +179,33 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     robot = RobotSpec.from_config(cfg.robot)
     scripted = cfg.rollout.actions is not None
     if not scripted and cfg.policy is None:
-        raise ConfigError("rollout.actions: give the scripted actions, e.g. 'rollout.actions=[FF,FF,TL]' "
-                          f"(allowed: {list(robot.action_names)}), or drive by a policy (policy=apf)")
+        raise ConfigError(
+            "rollout.actions: give the scripted actions, e.g. 'rollout.actions=[FF,FF,TL]' "
+            f"(allowed: {list(robot.action_names)}), or drive by a policy (policy=apf)"
+        )
     starts = _starts(cfg)
     payload, trajectories, world = (_scripted if scripted else _policy_driven)(cfg, robot, starts)
     if len(starts) > 1:
         payload["robots"] = [{"start": s.tolist(), "steps": t} for s, t in zip(starts, trajectories)]
     if scripted:
-        rows = [(k, s["x"], s["y"], s["heading"], min(s["sensors"]), s["reward"], s["reason"])
-                for k, s in enumerate(trajectories[0])]
+        rows = [
+            (k, s["x"], s["y"], s["heading"], min(s["sensors"]), s["reward"], s["reason"])
+            for k, s in enumerate(trajectories[0])
+        ]
         show(format_table(rows, ["step", "x", "y", "heading", "min_sensor", "reward", "reason"]))
     else:
-        rows = [(i, *np.round(s, 3).tolist(), len(t) - 1, t[-1]["x"], t[-1]["y"], t[-1]["reason"],
-                 sum(step["reward"] for step in t)) for i, (s, t) in enumerate(zip(starts, trajectories))]
+        rows = [
+            (
+                i,
+                *np.round(s, 3).tolist(),
+                len(t) - 1,
+                t[-1]["x"],
+                t[-1]["y"],
+                t[-1]["reason"],
+                sum(step["reward"] for step in t),
+            )
+            for i, (s, t) in enumerate(zip(starts, trajectories))
+        ]
         show(f"policy {payload['policy']} in {payload['layout']}")
         show(format_table(rows, ["robot", "x0", "y0", "heading0", "steps", "x", "y", "reason", "return"]))
     if out is not None and out.suffix.lower() == ".json":

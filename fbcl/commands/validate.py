@@ -38,18 +38,20 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     """What ``fbcl validate`` reads: the policy (its kind's keys), the suite, the robot and world."""
     keys, why = policy_reads(str(cfg.policy.kind))
     keys |= {"validation", "robot", "world", "resume"}
-    why.update({
-        "obstacles": "{job} plays the suite in validation.envs and never reads obstacles; set "
-                     "'validation.envs=[{ref}]' (or add it to the list)",
-        "agent": "{job} plays a policy and never reads agent (fbcl train's DQN; a checkpoint holds its own); "
-                 "for a trained network use policy=checkpoint policy.path=PATH",
-        "curriculum": "{job} scores one policy and never reads curriculum (fbcl train's); the pass "
-                      "threshold is validation.p_success",
-        "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
-        "rollout": "{job} plays from the suite's start protocol (validation.starts, validation.max_starts) "
-                   "and never reads rollout; for chosen starts use fbcl rollout",
-        "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
-    })
+    why.update(
+        {
+            "obstacles": "{job} plays the suite in validation.envs and never reads obstacles; set "
+            "'validation.envs=[{ref}]' (or add it to the list)",
+            "agent": "{job} plays a policy and never reads agent (fbcl train's DQN; a checkpoint holds its own); "
+            "for a trained network use policy=checkpoint policy.path=PATH",
+            "curriculum": "{job} scores one policy and never reads curriculum (fbcl train's); the pass "
+            "threshold is validation.p_success",
+            "mutation": "{job} never mutates a layout and never reads mutation; use fbcl layouts mutate",
+            "rollout": "{job} plays from the suite's start protocol (validation.starts, validation.max_starts) "
+            "and never reads rollout; for chosen starts use fbcl rollout",
+            "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+        }
+    )
     return Reads(frozenset(keys), why)
 
 
@@ -91,16 +93,27 @@ def table(result: SuiteResult) -> str:
     rows = []
     for r in result.layouts:
         c = r.counts()
-        rows.append((r.name, r.episodes, c["success"], c["collision"], c["timeout"], c["immobile"],
-                     r.success_rate, r.wall_s))
+        rows.append(
+            (r.name, r.episodes, c["success"], c["collision"], c["timeout"], c["immobile"], r.success_rate, r.wall_s)
+        )
     if len(result.layouts) > 1:
-        tot = {k: sum(r.counts()[k] for r in result.layouts) for k in ("success", "collision", "timeout",
-                                                                        "immobile")}
+        tot = {k: sum(r.counts()[k] for r in result.layouts) for k in ("success", "collision", "timeout", "immobile")}
         mean = sum(r.success_rate for r in result.layouts) / len(result.layouts)
-        rows.append(("mean", result.episodes, tot["success"], tot["collision"], tot["timeout"],
-                     tot["immobile"], mean, result.wall_s))
-    return format_table(rows, ["env", "episodes", "success", "collision", "timeout", "immobile",
-                               "success_rate", "wall_s"])
+        rows.append(
+            (
+                "mean",
+                result.episodes,
+                tot["success"],
+                tot["collision"],
+                tot["timeout"],
+                tot["immobile"],
+                mean,
+                result.wall_s,
+            )
+        )
+    return format_table(
+        rows, ["env", "episodes", "success", "collision", "timeout", "immobile", "success_rate", "wall_s"]
+    )
 
 
 def collision_table(result: SuiteResult) -> str | None:
@@ -112,10 +125,20 @@ def collision_table(result: SuiteResult) -> str | None:
         detail = r.collisions()
         if detail is None or not r.counts()["collision"]:
             continue
-        actions = ", ".join(f"{name} {count}" for name, count in
-                            sorted(detail["last_action"].items(), key=lambda item: -item[1]))
-        rows.append((r.name, r.counts()["collision"], *(detail["hit"][k] for k in CONTACT_KINDS),
-                     detail["body"]["front"], detail["body"]["side"], detail["body"]["rear"], actions))
+        actions = ", ".join(
+            f"{name} {count}" for name, count in sorted(detail["last_action"].items(), key=lambda item: -item[1])
+        )
+        rows.append(
+            (
+                r.name,
+                r.counts()["collision"],
+                *(detail["hit"][k] for k in CONTACT_KINDS),
+                detail["body"]["front"],
+                detail["body"]["side"],
+                detail["body"]["rear"],
+                actions,
+            )
+        )
     if not rows:
         return None
     return format_table(rows, ["env", "collision", *CONTACT_KINDS, "front", "side", "rear", "last action"])
@@ -148,13 +171,17 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     result = run_validation(cfg)
     payload = result.to_dict()
     ui = track(cfg, result, payload)
-    show(f"policy {result.policy} on {result.suite or 'suite'}: {len(result.layouts)} layouts, "
-         f"{result.episodes} episodes, {result.robot_steps} robot-steps in {result.wall_s:.1f} s")
+    show(
+        f"policy {result.policy} on {result.suite or 'suite'}: {len(result.layouts)} layouts, "
+        f"{result.episodes} episodes, {result.robot_steps} robot-steps in {result.wall_s:.1f} s"
+    )
     show(table(result))
     collisions = collision_table(result)
     if collisions is not None:
-        show("collisions: the nearest solid feature at the end pose, its bearing on the body (front "
-             "±45°, rear beyond ±135°), the action of the colliding step")
+        show(
+            "collisions: the nearest solid feature at the end pose, its bearing on the body (front "
+            "±45°, rear beyond ±135°), the action of the colliding step"
+        )
         show(collisions)
     if json_path is not None:
         write_json(json_path, payload)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 from fbcl.errors import ConfigError
 
@@ -19,7 +18,7 @@ class AgentConfig:
     hidden: list[int] = field(default_factory=lambda: [256, 256])  # units per hidden layer
     activation: str = "relu"  # one of ACTIVATIONS
     lr: float = 1.0e-3  # Adam learning rate (at the start, with lr_final)
-    lr_final: Optional[float] = None  # learning rate after lr_anneal_frames (linear); null = constant lr
+    lr_final: float | None = None  # learning rate after lr_anneal_frames (linear); null = constant lr
     lr_anneal_frames: int = 3_000_000  # env frames over which the learning rate falls to lr_final
     gamma: float = 0.99  # discount per 0.1 s step
     batch_size: int = 256  # transitions per gradient step
@@ -43,8 +42,18 @@ class AgentConfig:
     keep_replay_across_layouts: bool = True  # keep old layouts' transitions when the layout changes
 
 
-_POSITIVE_INTS = ("batch_size", "replay_size", "target_update_interval", "num_robots", "frames_per_batch",
-                  "updates_per_batch", "frames_per_round", "eps_anneal_frames", "n_step", "lr_anneal_frames")
+_POSITIVE_INTS = (
+    "batch_size",
+    "replay_size",
+    "target_update_interval",
+    "num_robots",
+    "frames_per_batch",
+    "updates_per_batch",
+    "frames_per_round",
+    "eps_anneal_frames",
+    "n_step",
+    "lr_anneal_frames",
+)
 
 
 def check_agent_config(agent: AgentConfig) -> None:
@@ -61,13 +70,16 @@ def check_agent_config(agent: AgentConfig) -> None:
     if not float(agent.lr) > 0:
         raise ConfigError(f"agent.lr: {agent.lr} must be > 0")
     if agent.lr_final is not None and not 0 < float(agent.lr_final) <= float(agent.lr):
-        raise ConfigError(f"agent.lr_final: {agent.lr_final} must lie in (0, agent.lr = {agent.lr}] "
-                          f"(null = a constant agent.lr)")
+        raise ConfigError(
+            f"agent.lr_final: {agent.lr_final} must lie in (0, agent.lr = {agent.lr}] (null = a constant agent.lr)"
+        )
     if not 0.0 <= float(agent.gamma) < 1.0:
         raise ConfigError(f"agent.gamma: {agent.gamma} must lie in [0, 1)")
     if agent.frames_per_batch % agent.num_robots:
-        raise ConfigError(f"agent.frames_per_batch: {agent.frames_per_batch} must be a multiple of "
-                          f"agent.num_robots ({agent.num_robots})")
+        raise ConfigError(
+            f"agent.frames_per_batch: {agent.frames_per_batch} must be a multiple of "
+            f"agent.num_robots ({agent.num_robots})"
+        )
     if agent.activation not in ACTIVATIONS:
         raise ConfigError(f"agent.activation: {agent.activation!r}; allowed: {sorted(ACTIVATIONS)}")
     if agent.loss not in LOSSES:

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 
 @dataclass
 class RolloutConfig:
-    start: Optional[list[Any]] = None  # [x m, y m, heading rad], or a list of such poses
-    actions: Optional[list[str]] = None  # scripted action names (robot.actions), played in order
-    max_steps: Optional[int] = None  # steps when driven by a policy; default world.max_steps
+    start: list[Any] | None = None  # [x m, y m, heading rad], or a list of such poses
+    actions: list[str] | None = None  # scripted action names (robot.actions), played in order
+    max_steps: int | None = None  # steps when driven by a policy; default world.max_steps
 
 
 @dataclass

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePath
-from typing import Any, Iterable, Optional
+from typing import Any
 
 from fbcl.config.obstacles import is_layout_file
 from fbcl.config.validation import nonempty_suite
@@ -40,16 +40,16 @@ class CurriculumConfig:
     n_train: int = 30
     # rounds (train, then validate) at most; null = unlimited (a run that keeps retraining never
     # ends, hence a finite default, as in conf/curriculum/*.yaml)
-    max_rounds: Optional[int] = 50
-    max_frames: Optional[int] = None  # env frames (one robot's control step) over the run; null = unlimited
-    max_wall_s: Optional[float] = 1740.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
+    max_rounds: int | None = 50
+    max_frames: int | None = None  # env frames (one robot's control step) over the run; null = unlimited
+    max_wall_s: float | None = 1740.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
     initial: str = "t1"  # feedback: the first training layout T1 (conf/obstacles/ name or file)
     # fixed: the training layouts in order (required); single: [] = the run's obstacles, or [NAME];
     # feedback: must be empty (its layouts are generated).
     layouts: list[str] = field(default_factory=list)
     # fixed only: rounds trained in a listed layout before advancing to the next one, or null =
     # advance on feedback (when a validation layout never passed before fails).
-    rounds_per_layout: Optional[int] = None
+    rounds_per_layout: int | None = None
     # Whether ε-greedy exploration restarts from ε_init on a new training layout (new_env/advance).
     restart_exploration: bool = False
     # Which network the final pass scores (and model/final.pt holds) when a budget ends the run:
@@ -95,8 +95,7 @@ def _is_int(value: Any) -> bool:
 
 
 def _is_number(value: Any) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(float(value)))
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(float(value))
 
 
 def _str_list(value: Any, key: str) -> list[str]:
@@ -115,8 +114,11 @@ def _str_list(value: Any, key: str) -> list[str]:
 def to_curriculum_config(cfg: Any) -> CurriculumConfig:
     """A plain CurriculumConfig from a DictConfig, mapping or dataclass (no value checks here)."""
     if isinstance(cfg, CurriculumConfig):
-        return dataclasses.replace(cfg, layouts=_str_list(cfg.layouts, "curriculum.layouts"),
-                                   extra_layouts=_str_list(cfg.extra_layouts, "curriculum.extra_layouts"))
+        return dataclasses.replace(
+            cfg,
+            layouts=_str_list(cfg.layouts, "curriculum.layouts"),
+            extra_layouts=_str_list(cfg.extra_layouts, "curriculum.extra_layouts"),
+        )
     if cfg is None:
         raise ConfigError("curriculum: no curriculum config; pick one with curriculum=feedback|fixed|single")
     if isinstance(cfg, Mapping):
@@ -129,8 +131,9 @@ def to_curriculum_config(cfg: Any) -> CurriculumConfig:
     return CurriculumConfig(**values)
 
 
-def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterable[str],
-                               known_layouts: Optional[Iterable[str]] = None) -> CurriculumConfig:
+def validate_curriculum_config(
+    cfg_curriculum: Any, validation_env_names: Iterable[str], known_layouts: Iterable[str] | None = None
+) -> CurriculumConfig:
     """Check a curriculum config against the validation suite before any training; return it plain.
 
     ``validation_env_names``: the suite in order (``validation.envs``). ``known_layouts``: names
@@ -146,8 +149,9 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     if not _is_number(cfg.p_success) or not 0.0 < float(cfg.p_success) <= 1.0:
         raise ConfigError(f"curriculum.p_success: {cfg.p_success!r} must be in (0, 1] (a success rate)")
     if not _is_int(cfg.n_train) or cfg.n_train < 1:
-        raise ConfigError(f"curriculum.n_train: {cfg.n_train!r} must be an integer >= 1 "
-                          f"(training layouts, T1 included)")
+        raise ConfigError(
+            f"curriculum.n_train: {cfg.n_train!r} must be an integer >= 1 (training layouts, T1 included)"
+        )
     for key in ("max_rounds", "max_frames"):
         value = getattr(cfg, key)
         if value is not None and (not _is_int(value) or value < 1):
@@ -156,34 +160,47 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
         raise ConfigError(f"curriculum.max_wall_s: {cfg.max_wall_s!r} must be > 0 seconds, or null for unlimited")
     if cfg.rounds_per_layout is not None:
         if cfg.kind != "fixed":
-            raise ConfigError(f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} is only for "
-                              f"kind=fixed (kind is {cfg.kind!r}); set it to null")
+            raise ConfigError(
+                f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} is only for "
+                f"kind=fixed (kind is {cfg.kind!r}); set it to null"
+            )
         if not _is_int(cfg.rounds_per_layout) or cfg.rounds_per_layout < 1:
-            raise ConfigError(f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} must be an "
-                              f"integer >= 1 (rounds per listed layout), or null to advance on feedback")
+            raise ConfigError(
+                f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} must be an "
+                f"integer >= 1 (rounds per listed layout), or null to advance on feedback"
+            )
     if not isinstance(cfg.restart_exploration, bool):
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")
     if cfg.final_network not in FINAL_NETWORKS:
         raise ConfigError(f"curriculum.final_network: {cfg.final_network!r}; allowed: {list(FINAL_NETWORKS)}")
     if not _is_number(cfg.extra_fraction) or not 0.0 <= float(cfg.extra_fraction) < 1.0:
-        raise ConfigError(f"curriculum.extra_fraction: {cfg.extra_fraction!r} must be in [0, 1) "
-                          f"(the fraction of training robots in curriculum.extra_layouts; 0 = off)")
+        raise ConfigError(
+            f"curriculum.extra_fraction: {cfg.extra_fraction!r} must be in [0, 1) "
+            f"(the fraction of training robots in curriculum.extra_layouts; 0 = off)"
+        )
     extra = _str_list(cfg.extra_layouts, "curriculum.extra_layouts")
     if float(cfg.extra_fraction) > 0 and not extra:
-        raise ConfigError(f"curriculum.extra_fraction: {cfg.extra_fraction} needs layouts to train in: "
-                          f"curriculum.extra_layouts is empty (e.g. curriculum.extra_layouts=[mixed_example])")
+        raise ConfigError(
+            f"curriculum.extra_fraction: {cfg.extra_fraction} needs layouts to train in: "
+            f"curriculum.extra_layouts is empty (e.g. curriculum.extra_layouts=[mixed_example])"
+        )
     if not isinstance(cfg.initial, str) or not cfg.initial.strip():
         raise ConfigError(f"curriculum.initial: {cfg.initial!r} must name the first training layout, e.g. t1")
 
     if cfg.kind == "feedback" and cfg.layouts:
-        raise ConfigError(f"curriculum.layouts: {cfg.layouts} is only for kind=fixed or single; "
-                          f"feedback generates its layouts from curriculum.initial ({cfg.initial!r})")
+        raise ConfigError(
+            f"curriculum.layouts: {cfg.layouts} is only for kind=fixed or single; "
+            f"feedback generates its layouts from curriculum.initial ({cfg.initial!r})"
+        )
     if cfg.kind == "fixed" and not cfg.layouts:
-        raise ConfigError("curriculum.layouts: kind=fixed needs the training layouts in order, "
-                          "e.g. curriculum.layouts=[t1,t2,t3,t4]")
+        raise ConfigError(
+            "curriculum.layouts: kind=fixed needs the training layouts in order, e.g. curriculum.layouts=[t1,t2,t3,t4]"
+        )
     if cfg.kind == "single" and len(cfg.layouts) > 1:
-        raise ConfigError(f"curriculum.layouts: kind=single trains in one layout, got {cfg.layouts}; "
-                          f"give [] (the run's obstacles) or [NAME]")
+        raise ConfigError(
+            f"curriculum.layouts: kind=single trains in one layout, got {cfg.layouts}; "
+            f"give [] (the run's obstacles) or [NAME]"
+        )
 
     if validation_env_names is not None and not isinstance(validation_env_names, (str, bytes, Sequence)):
         validation_env_names = list(validation_env_names)  # a generator or set view
@@ -192,14 +209,18 @@ def validate_curriculum_config(cfg_curriculum: Any, validation_env_names: Iterab
     canon = [canonical_layout_name(n) for n in names]
     dupes = sorted({c for c in canon if canon.count(c) > 1})
     if dupes:
-        raise ConfigError(f"validation.envs: {names} names {dupes} more than once; each validation "
-                          f"layout must appear once (the curriculum tracks passes by name)")
+        raise ConfigError(
+            f"validation.envs: {names} names {dupes} more than once; each validation "
+            f"layout must appear once (the curriculum tracks passes by name)"
+        )
 
     for i, ref in enumerate(extra):
         if canonical_layout_name(ref) in canon:
-            raise ConfigError(f"curriculum.extra_layouts[{i}]: {ref!r} is a validation layout "
-                              f"(validation.envs: {names}); training in it would score the policy on "
-                              f"layouts it trained in")
+            raise ConfigError(
+                f"curriculum.extra_layouts[{i}]: {ref!r} is a validation layout "
+                f"(validation.envs: {names}); training in it would score the policy on "
+                f"layouts it trained in"
+            )
 
     if known_layouts is not None:
         known = {str(k) for k in known_layouts}

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
@@ -21,8 +21,10 @@ def conf_dir() -> Path:
     for path in candidates:
         if (path / "config.yaml").is_file():
             return path
-    raise ConfigError(f"cannot find fbcl's conf/ directory (looked in {[str(c) for c in candidates]}); "
-                      f"install fbcl editable from its checkout (pip install -e .) or set FBCL_CONF_DIR")
+    raise ConfigError(
+        f"cannot find fbcl's conf/ directory (looked in {[str(c) for c in candidates]}); "
+        f"install fbcl editable from its checkout (pip install -e .) or set FBCL_CONF_DIR"
+    )
 
 
 def load_config(overrides: Sequence[str] = ()) -> DictConfig:

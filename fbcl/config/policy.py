@@ -8,7 +8,6 @@ kind is apf). Values are checked in :func:`fbcl.agents.policy.policy_from_config
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 POLICY_KINDS = ("apf", "checkpoint", "random")
 
@@ -38,8 +37,8 @@ class ApfConfig:
 @dataclass
 class PolicyConfig:
     kind: str = "apf"  # one of POLICY_KINDS: apf | checkpoint | random
-    name: Optional[str] = None  # label in results and tables; default: the policy's own name
-    path: Optional[str] = None  # kind=checkpoint: a checkpoint file or runs:/RUN_ID/PATH
-    device: Optional[str] = None  # kind=checkpoint: torch device; default the top-level `device`
-    seed: Optional[int] = None  # kind=random: action seed; default the run `seed`
-    apf: Optional[ApfConfig] = None  # kind=apf: controller parameters (conf/policy/apf.yaml)
+    name: str | None = None  # label in results and tables; default: the policy's own name
+    path: str | None = None  # kind=checkpoint: a checkpoint file or runs:/RUN_ID/PATH
+    device: str | None = None  # kind=checkpoint: torch device; default the top-level `device`
+    seed: int | None = None  # kind=random: action seed; default the run `seed`
+    apf: ApfConfig | None = None  # kind=apf: controller parameters (conf/policy/apf.yaml)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 
 @dataclass
@@ -11,10 +10,10 @@ class ActionConfig:
     """One discrete action: either (linear, angular) body velocities or (left, right) wheel speeds."""
 
     name: str = "???"
-    linear: Optional[float] = None  # m/s, forward velocity of the body centre
-    angular: Optional[float] = None  # rad/s, counter-clockwise positive
-    left_wheel: Optional[float] = None  # m/s, left wheel rim speed
-    right_wheel: Optional[float] = None  # m/s, right wheel rim speed
+    linear: float | None = None  # m/s, forward velocity of the body centre
+    angular: float | None = None  # rad/s, counter-clockwise positive
+    left_wheel: float | None = None  # m/s, left wheel rim speed
+    right_wheel: float | None = None  # m/s, right wheel rim speed
 
 
 @dataclass

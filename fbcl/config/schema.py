@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
@@ -23,7 +23,7 @@ from fbcl.config.world import WorldConfig
 @dataclass
 class FbclConfig:
     seed: int = 0  # run seed: training, exploration, random starts (never a layout's own seed)
-    out: Optional[str] = None  # result file written by the command (JSON for numbers, PNG pictures)
+    out: str | None = None  # result file written by the command (JSON for numbers, PNG pictures)
     resume: bool = False  # continue the unfinished run with the same config hash
     device: str = "cpu"  # torch device
     torch_threads: int = 2  # torch.set_num_threads

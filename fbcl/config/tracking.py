@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 
 @dataclass
@@ -11,13 +10,13 @@ class LoggerConfig:
     enabled: bool = True  # false: Tracker is a no-op with the same API (quick local runs)
     # Backend store. null: $MLFLOW_TRACKING_URI, else sqlite:///<cwd>/outputs/mlflow.db.
     # The old ./mlruns file store is refused by current MLflow, so plain directories are refused.
-    tracking_uri: Optional[str] = None
+    tracking_uri: str | None = None
     experiment: str = "fbcl"  # MLflow experiment name (created on first use)
     # Artifact root for a newly created experiment. null: mlartifacts/ beside a SQLite store
     # (outputs/mlartifacts by default); for a server, the server's own default.
-    artifact_location: Optional[str] = None
-    run_name: Optional[str] = None  # null: "<command>" plus the job's command-line overrides
-    parent_run_id: Optional[str] = None  # nest this run under that run (pipeline stages)
+    artifact_location: str | None = None
+    run_name: str | None = None  # null: "<command>" plus the job's command-line overrides
+    parent_run_id: str | None = None  # nest this run under that run (pipeline stages)
     # collector batches (agent.frames_per_batch frames each) per write of the train/... metrics,
     # which are means over those batches; one SQLite write costs ~7 ms, a batch ~130 ms
     train_metrics_every: int = 8

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from collections.abc import Sequence
-from typing import Any, Optional, TypeVar
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 from fbcl.errors import ConfigError
 
@@ -29,9 +29,9 @@ class ValidationConfig:
     envs: list[str] = field(default_factory=list)
     p_success: float = 0.99  # P_success (fraction): a layout passes at success rate >= this
     seed: int = 0  # seeds the random start headings, uniform in [-pi, pi) (never the run seed)
-    max_steps: Optional[int] = None  # steps per validation episode; default world.max_steps
+    max_steps: int | None = None  # steps per validation episode; default world.max_steps
     starts: StartProtocolConfig = field(default_factory=StartProtocolConfig)
-    max_starts: Optional[int] = None  # use only the first N starts (smoke tests); null = all
+    max_starts: int | None = None  # use only the first N starts (smoke tests); null = all
 
 
 def suite_envs(validation: Any) -> list[str]:
@@ -42,6 +42,8 @@ def suite_envs(validation: Any) -> list[str]:
 def nonempty_suite(envs: Sequence[T]) -> list[T]:
     """``envs`` (layout references or loaded layouts) as a list; the one empty-suite error."""
     if not envs:
-        raise ConfigError("validation.envs: the validation suite is empty; give its layouts in order, "
-                          "e.g. 'validation.envs=[v1,v2]', or validation=paper")
+        raise ConfigError(
+            "validation.envs: the validation suite is empty; give its layouts in order, "
+            "e.g. 'validation.envs=[v1,v2]', or validation=paper"
+        )
     return list(envs)

@@ -11,12 +11,11 @@ from __future__ import annotations
 import hashlib
 import math
 import numbers
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Iterable, Optional
+from typing import Any
 
-from fbcl.config.curriculum import (CurriculumConfig, canonical_layout_name,
-                                    validate_curriculum_config)
+from fbcl.config.curriculum import CurriculumConfig, canonical_layout_name, validate_curriculum_config
 
 ACTIONS = ("done", "retrain", "new_env", "advance", "budget")
 STATE_VERSION = 1
@@ -31,8 +30,12 @@ def passes(success_rate: float, p_success: float) -> bool:
 
 
 def _check_rate(name: str, rate: Any) -> float:
-    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not math.isfinite(float(rate)) \
-            or not 0.0 <= float(rate) <= 1.0:
+    if (
+        isinstance(rate, bool)
+        or not isinstance(rate, numbers.Real)
+        or not math.isfinite(float(rate))
+        or not 0.0 <= float(rate) <= 1.0
+    ):
         raise ValueError(f"success rate of {name}: {rate!r} must be a number in [0, 1]")
     return float(rate)
 
@@ -60,8 +63,7 @@ def furthest_round(rounds: Sequence[tuple[int, Sequence[tuple[str, float]]]], p_
     return None if best is None else best[1]
 
 
-def play_in_order(names: Iterable[str], evaluate: Callable[[str], float],
-                  p_success: float) -> list[tuple[str, float]]:
+def play_in_order(names: Iterable[str], evaluate: Callable[[str], float], p_success: float) -> list[tuple[str, float]]:
     """Evaluate ``names`` in order; stop at, and include, the first with success < ``p_success``.
 
     ``evaluate(name)`` returns a success rate in [0, 1]; names are passed through as given.
@@ -96,9 +98,9 @@ class LayoutRef:
     """The ``layout`` of a new_env decision: made from ``parent`` (the failed V) with ``seed``,
     saved by the runner at ``path`` (null until the runner attaches it)."""
 
-    parent: Optional[str]
-    seed: Optional[int]
-    path: Optional[str] = None
+    parent: str | None
+    seed: int | None
+    path: str | None = None
 
     def to_dict(self) -> dict:
         return {"parent": self.parent, "seed": self.seed, "path": self.path}
@@ -115,19 +117,31 @@ class TrainingLayout:
 
     name: str
     origin: str
-    source: Optional[str] = None
-    parent: Optional[str] = None
-    seed: Optional[int] = None
-    path: Optional[str] = None
+    source: str | None = None
+    parent: str | None = None
+    seed: int | None = None
+    path: str | None = None
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "origin": self.origin, "source": self.source,
-                "parent": self.parent, "seed": self.seed, "path": self.path}
+        return {
+            "name": self.name,
+            "origin": self.origin,
+            "source": self.source,
+            "parent": self.parent,
+            "seed": self.seed,
+            "path": self.path,
+        }
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "TrainingLayout":
-        return cls(name=str(data["name"]), origin=str(data["origin"]), source=data.get("source"),
-                   parent=data.get("parent"), seed=data.get("seed"), path=data.get("path"))
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainingLayout:
+        return cls(
+            name=str(data["name"]),
+            origin=str(data["origin"]),
+            source=data.get("source"),
+            parent=data.get("parent"),
+            seed=data.get("seed"),
+            path=data.get("path"),
+        )
 
 
 @dataclass(frozen=True)
@@ -148,9 +162,9 @@ class Decision:
     validated: tuple[tuple[str, float], ...]
     p_success: float
     action: str
-    failed_env: Optional[str]
-    next_training_env: Optional[str]
-    layout: Optional[LayoutRef]
+    failed_env: str | None
+    next_training_env: str | None
+    layout: LayoutRef | None
     reason: str
 
     @property
@@ -163,14 +177,20 @@ class Decision:
         exploration restarts when ``curriculum.restart_exploration``."""
         return self.action in ("new_env", "advance")
 
-    def with_layout(self, path: str, parent: Optional[str] = None, seed: Optional[int] = None) -> "Decision":
+    def with_layout(self, path: str, parent: str | None = None, seed: int | None = None) -> Decision:
         """This new_env decision with the runner's generated layout; parent/seed default to the proposal."""
         if self.action != "new_env" or self.layout is None:
-            raise ValueError(f"with_layout: only a new_env decision has a generated layout "
-                             f"(round {self.round} is {self.action!r})")
-        return replace(self, layout=LayoutRef(parent=self.layout.parent if parent is None else parent,
-                                              seed=self.layout.seed if seed is None else int(seed),
-                                              path=str(path)))
+            raise ValueError(
+                f"with_layout: only a new_env decision has a generated layout (round {self.round} is {self.action!r})"
+            )
+        return replace(
+            self,
+            layout=LayoutRef(
+                parent=self.layout.parent if parent is None else parent,
+                seed=self.layout.seed if seed is None else int(seed),
+                path=str(path),
+            ),
+        )
 
     def to_record(self) -> dict:
         return {
@@ -188,17 +208,21 @@ class Decision:
         }
 
     @classmethod
-    def from_record(cls, record: Mapping[str, Any]) -> "Decision":
+    def from_record(cls, record: Mapping[str, Any]) -> Decision:
         layout = record.get("layout")
         return cls(
-            round=int(record["round"]), id_train=int(record["id_train"]), id_val=int(record["id_val"]),
+            round=int(record["round"]),
+            id_train=int(record["id_train"]),
+            id_val=int(record["id_val"]),
             training_env=str(record["training_env"]),
             validated=tuple((str(v["env"]), float(v["success_rate"])) for v in record["validated"]),
-            p_success=float(record["p_success"]), action=str(record["action"]),
-            failed_env=record.get("failed_env"), next_training_env=record.get("next_training_env"),
-            layout=None if layout is None else LayoutRef(layout.get("parent"), layout.get("seed"),
-                                                         layout.get("path")),
-            reason=str(record["reason"]))
+            p_success=float(record["p_success"]),
+            action=str(record["action"]),
+            failed_env=record.get("failed_env"),
+            next_training_env=record.get("next_training_env"),
+            layout=None if layout is None else LayoutRef(layout.get("parent"), layout.get("seed"), layout.get("path")),
+            reason=str(record["reason"]),
+        )
 
 
 class CurriculumController:
@@ -210,8 +234,9 @@ class CurriculumController:
     ``layouts: []``. The config is checked here too (without known_layouts).
     """
 
-    def __init__(self, cfg: Any, validation_envs: Sequence[str], run_seed: int = 0,
-                 obstacles: Optional[str] = None) -> None:
+    def __init__(
+        self, cfg: Any, validation_envs: Sequence[str], run_seed: int = 0, obstacles: str | None = None
+    ) -> None:
         if validation_envs is not None and not isinstance(validation_envs, (str, bytes, Sequence)):
             validation_envs = list(validation_envs)  # read twice below
         self.config: CurriculumConfig = validate_curriculum_config(cfg, validation_envs)
@@ -231,7 +256,7 @@ class CurriculumController:
         self._finished = False
         self._decisions: list[Decision] = []
 
-    def _make_plan(self, obstacles: Optional[str]) -> list[TrainingLayout]:
+    def _make_plan(self, obstacles: str | None) -> list[TrainingLayout]:
         cfg = self.config
         if cfg.kind == "feedback":
             return [TrainingLayout(canonical_layout_name(cfg.initial), "config", source=cfg.initial)]
@@ -240,8 +265,10 @@ class CurriculumController:
         if cfg.layouts:  # single, explicit layout
             return [TrainingLayout(canonical_layout_name(cfg.layouts[0]), "config", source=cfg.layouts[0])]
         if not obstacles or not str(obstacles).strip() or str(obstacles) == "???":
-            raise ValueError("kind=single with curriculum.layouts: [] trains in the run's obstacles; "
-                             "pass obstacles=<the run's obstacles name> to CurriculumController")
+            raise ValueError(
+                "kind=single with curriculum.layouts: [] trains in the run's obstacles; "
+                "pass obstacles=<the run's obstacles name> to CurriculumController"
+            )
         return [TrainingLayout(canonical_layout_name(obstacles), "run_obstacles", source=None)]
 
     # -- read-only views ---------------------------------------------------------------------
@@ -285,7 +312,7 @@ class CurriculumController:
         return tuple(self._decisions)
 
     @property
-    def last_decision(self) -> Optional[Decision]:
+    def last_decision(self) -> Decision | None:
         return self._decisions[-1] if self._decisions else None
 
     @property
@@ -304,7 +331,7 @@ class CurriculumController:
         """``play_in_order`` over this suite with this P_success."""
         return play_in_order(self._order, evaluate, self.p_success)
 
-    def out_of_budget(self, frames: int, wall_s: float) -> Optional[str]:
+    def out_of_budget(self, frames: int, wall_s: float) -> str | None:
         """Why training must stop now (max_frames or max_wall_s spent), or None.
 
         For the runner mid-round: stop training, validate, then ``decide`` (which returns budget).
@@ -327,19 +354,26 @@ class CurriculumController:
             name = canonical_layout_name(name)
             played.append((name, _check_rate(name, rate)))
         if not played:
-            raise ValueError(f"decide: no validation results; play the suite from {self._order[0]} "
-                             f"(every round validates at least V1 of {list(self._order)})")
+            raise ValueError(
+                f"decide: no validation results; play the suite from {self._order[0]} "
+                f"(every round validates at least V1 of {list(self._order)})"
+            )
         names = [n for n, _ in played]
-        if names != list(self._order[:len(names)]):
-            raise ValueError(f"decide: validated {names} must follow the suite order {list(self._order)} "
-                             f"from its start")
+        if names != list(self._order[: len(names)]):
+            raise ValueError(
+                f"decide: validated {names} must follow the suite order {list(self._order)} from its start"
+            )
         for name, rate in played[:-1]:
             if not passes(rate, self.p_success):
-                raise ValueError(f"decide: validation must stop at the first failure, but {name} "
-                                 f"failed ({rate:g} < {self.p_success:g}) and play went on")
+                raise ValueError(
+                    f"decide: validation must stop at the first failure, but {name} "
+                    f"failed ({rate:g} < {self.p_success:g}) and play went on"
+                )
         if passes(played[-1][1], self.p_success) and len(played) < len(self._order):
-            raise ValueError(f"decide: {names[-1]} passed, so play must go on to "
-                             f"{self._order[len(played)]}; validated stops early at {names}")
+            raise ValueError(
+                f"decide: {names[-1]} passed, so play must go on to "
+                f"{self._order[len(played)]}; validated stops early at {names}"
+            )
         return tuple(played)
 
     def _next_generated_name(self) -> str:
@@ -357,12 +391,17 @@ class CurriculumController:
         (frames: env frames of training; wall_s: seconds incl. validation and resumed parts).
         """
         if self._finished:
-            raise RuntimeError(f"decide: the curriculum already finished at round {self._round} "
-                               f"({self._decisions[-1].action})")
+            raise RuntimeError(
+                f"decide: the curriculum already finished at round {self._round} ({self._decisions[-1].action})"
+            )
         if isinstance(frames, bool) or not isinstance(frames, numbers.Integral) or frames < self._frames:
             raise ValueError(f"decide: frames={frames!r} must be an integer total >= the last one ({self._frames})")
-        if isinstance(wall_s, bool) or not isinstance(wall_s, numbers.Real) or not math.isfinite(wall_s) \
-                or wall_s < self._wall_s:
+        if (
+            isinstance(wall_s, bool)
+            or not isinstance(wall_s, numbers.Real)
+            or not math.isfinite(wall_s)
+            or wall_s < self._wall_s
+        ):
             raise ValueError(f"decide: wall_s={wall_s!r} must be a total in seconds >= the last one ({self._wall_s})")
         played = self._check_validated(validated)
         cfg, p = self.config, self.p_success
@@ -377,7 +416,7 @@ class CurriculumController:
         seen = failed in self._passed if failed else False
         fail_txt = f"{failed} failed ({last_rate:g} < {p:g})" if failed else ""
 
-        next_layout: Optional[TrainingLayout] = None
+        next_layout: TrainingLayout | None = None
         if failed is None:
             natural, why = "done", f"all {len(played)} validation layouts passed (success >= {p:g})"
         elif cfg.kind == "feedback":
@@ -388,8 +427,10 @@ class CurriculumController:
                 seed = derive_layout_seed(self.run_seed, k)
                 next_layout = TrainingLayout(name, "generated", parent=failed, seed=seed)
                 natural = "new_env"
-                why = (f"{fail_txt} and was never passed before: new training layout {name} from "
-                       f"{failed} (Algorithm 2, seed {seed}), weights carried over")
+                why = (
+                    f"{fail_txt} and was never passed before: new training layout {name} from "
+                    f"{failed} (Algorithm 2, seed {seed}), weights carried over"
+                )
         elif cfg.kind == "single":
             natural, why = "retrain", f"{fail_txt}: kind=single, retrain in {current}"
         else:  # fixed
@@ -405,13 +446,17 @@ class CurriculumController:
                     natural, why = "retrain", f"{fail_txt}; {current} is the last listed layout: retrain in it"
             elif rounds_here >= cfg.rounds_per_layout and upcoming is not None:
                 next_layout, natural = upcoming, "advance"
-                why = (f"{fail_txt}; {rounds_here} round(s) in {current} (rounds_per_layout="
-                       f"{cfg.rounds_per_layout}): advance to the next listed layout {upcoming.name}")
+                why = (
+                    f"{fail_txt}; {rounds_here} round(s) in {current} (rounds_per_layout="
+                    f"{cfg.rounds_per_layout}): advance to the next listed layout {upcoming.name}"
+                )
             elif upcoming is None:
                 natural, why = "retrain", f"{fail_txt}; {current} is the last listed layout: retrain in it"
             else:
-                natural, why = "retrain", (f"{fail_txt}; round {rounds_here} of {cfg.rounds_per_layout} "
-                                           f"in {current}: retrain in it")
+                natural, why = (
+                    "retrain",
+                    (f"{fail_txt}; round {rounds_here} of {cfg.rounds_per_layout} in {current}: retrain in it"),
+                )
 
         spent = []
         if natural != "done":  # a round that passes everything is done, whatever the budgets say
@@ -419,8 +464,10 @@ class CurriculumController:
                 spent.append(f"max_rounds={cfg.max_rounds} reached (round {k})")
             spent.extend(filter(None, [self.out_of_budget(int(frames), float(wall_s))]))
             if next_layout is not None and len(self._layouts) + 1 > cfg.n_train:
-                spent.append(f"n_train={cfg.n_train} reached: {next_layout.name} would be training "
-                             f"layout {len(self._layouts) + 1}")
+                spent.append(
+                    f"n_train={cfg.n_train} reached: {next_layout.name} would be training "
+                    f"layout {len(self._layouts) + 1}"
+                )
 
         if spent:
             action = "budget"
@@ -432,14 +479,25 @@ class CurriculumController:
                 next_name, layout_ref = None, None
             elif next_layout is not None:
                 next_name = next_layout.name
-                layout_ref = (LayoutRef(parent=next_layout.parent, seed=next_layout.seed)
-                              if action == "new_env" else None)
+                layout_ref = (
+                    LayoutRef(parent=next_layout.parent, seed=next_layout.seed) if action == "new_env" else None
+                )
             else:
                 next_name, layout_ref = current, None
 
-        decision = Decision(round=k, id_train=len(self._layouts), id_val=len(played), training_env=current,
-                            validated=played, p_success=p, action=action, failed_env=failed,
-                            next_training_env=next_name, layout=layout_ref, reason=reason)
+        decision = Decision(
+            round=k,
+            id_train=len(self._layouts),
+            id_val=len(played),
+            training_env=current,
+            validated=played,
+            p_success=p,
+            action=action,
+            failed_env=failed,
+            next_training_env=next_name,
+            layout=layout_ref,
+            reason=reason,
+        )
 
         # Commit the state only once the decision is complete.
         self._round = k
@@ -454,17 +512,19 @@ class CurriculumController:
         self._decisions.append(decision)
         return decision
 
-    def attach_layout(self, path: str, parent: Optional[str] = None, seed: Optional[int] = None) -> Decision:
+    def attach_layout(self, path: str, parent: str | None = None, seed: int | None = None) -> Decision:
         """Record where the runner saved the layout of the last (new_env) decision; return the
         completed decision (write this one to decisions.jsonl). Kept in ``state_dict`` for resume."""
         last = self.last_decision
         if last is None or last.action != "new_env":
-            raise ValueError(f"attach_layout: the last decision is "
-                             f"{'none' if last is None else repr(last.action)}, not new_env")
+            raise ValueError(
+                f"attach_layout: the last decision is {'none' if last is None else repr(last.action)}, not new_env"
+            )
         done = last.with_layout(path, parent=parent, seed=seed)
         self._decisions[-1] = done
-        self._layouts[-1] = replace(self._layouts[-1], parent=done.layout.parent, seed=done.layout.seed,
-                                    path=done.layout.path)
+        self._layouts[-1] = replace(
+            self._layouts[-1], parent=done.layout.parent, seed=done.layout.seed, path=done.layout.path
+        )
         return done
 
     # -- resume ------------------------------------------------------------------------------
@@ -489,17 +549,25 @@ class CurriculumController:
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         if state.get("version") != STATE_VERSION:
             raise ValueError(f"curriculum state: version {state.get('version')!r}; this fbcl reads {STATE_VERSION}")
-        mine = {"kind": self.kind, "validation_order": list(self._order), "p_success": self.p_success,
-                "run_seed": self.run_seed}
+        mine = {
+            "kind": self.kind,
+            "validation_order": list(self._order),
+            "p_success": self.p_success,
+            "run_seed": self.run_seed,
+        }
         for key, value in mine.items():
             theirs = list(state[key]) if key == "validation_order" else state[key]
             if theirs != value:
-                raise ValueError(f"curriculum state: {key} is {theirs!r} in the saved state but {value!r} "
-                                 f"in this run's config; resume with the config that made it")
+                raise ValueError(
+                    f"curriculum state: {key} is {theirs!r} in the saved state but {value!r} "
+                    f"in this run's config; resume with the config that made it"
+                )
         layouts = [TrainingLayout.from_dict(t) for t in state["training_layouts"]]
         if not layouts or layouts[0].name != self._plan[0].name:
-            raise ValueError(f"curriculum state: starts in {layouts[0].name if layouts else None!r}, "
-                             f"this config in {self._plan[0].name!r}")
+            raise ValueError(
+                f"curriculum state: starts in {layouts[0].name if layouts else None!r}, "
+                f"this config in {self._plan[0].name!r}"
+            )
         self._round = int(state["round"])
         self._layouts = layouts
         self._rounds_in_layout = int(state["rounds_in_layout"])

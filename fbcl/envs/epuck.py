@@ -41,16 +41,29 @@ class EpuckEnv(EnvBase):
         low = torch.tensor([0.0, -math.pi] + [0.0] * robot.n_sensors)
         high = torch.tensor([world.spec.max_goal_distance, math.pi] + [robot.sensor_range] * robot.n_sensors)
         self.observation_spec = Composite(
-            {OBSERVATION_KEY: Bounded(low=low.expand(n, n_obs), high=high.expand(n, n_obs),
-                                      shape=(n, n_obs), dtype=torch.float32, device=self.device),
-             OUTCOME_KEY: Unbounded(shape=(n, 1), dtype=torch.int64, device=self.device)},
-            shape=(n,), device=self.device)
+            {
+                OBSERVATION_KEY: Bounded(
+                    low=low.expand(n, n_obs),
+                    high=high.expand(n, n_obs),
+                    shape=(n, n_obs),
+                    dtype=torch.float32,
+                    device=self.device,
+                ),
+                OUTCOME_KEY: Unbounded(shape=(n, 1), dtype=torch.int64, device=self.device),
+            },
+            shape=(n,),
+            device=self.device,
+        )
         self.action_spec = Categorical(n=robot.n_actions, shape=(n,), dtype=torch.int64, device=self.device)
         self.reward_spec = Unbounded(shape=(n, 1), dtype=torch.float32, device=self.device)
         self.done_spec = Composite(
-            {key: Categorical(n=2, shape=(n, 1), dtype=torch.bool, device=self.device)
-             for key in ("done", "terminated", "truncated")},
-            shape=(n,), device=self.device)
+            {
+                key: Categorical(n=2, shape=(n, 1), dtype=torch.bool, device=self.device)
+                for key in ("done", "terminated", "truncated")
+            },
+            shape=(n,),
+            device=self.device,
+        )
 
     def _obs(self, array: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(array, dtype=torch.float32, device=self.device)
@@ -65,10 +78,16 @@ class EpuckEnv(EnvBase):
             self.world.reset(idx)
         false = torch.zeros(n, 1, dtype=torch.bool, device=self.device)
         return TensorDict(
-            {OBSERVATION_KEY: self._obs(self.world.observation()),
-             OUTCOME_KEY: torch.zeros(n, 1, dtype=torch.int64, device=self.device),
-             "done": false, "terminated": false.clone(), "truncated": false.clone()},
-            batch_size=self.batch_size, device=self.device)
+            {
+                OBSERVATION_KEY: self._obs(self.world.observation()),
+                OUTCOME_KEY: torch.zeros(n, 1, dtype=torch.int64, device=self.device),
+                "done": false,
+                "terminated": false.clone(),
+                "truncated": false.clone(),
+            },
+            batch_size=self.batch_size,
+            device=self.device,
+        )
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action").reshape(-1).cpu().numpy()
@@ -76,11 +95,17 @@ class EpuckEnv(EnvBase):
         terminated = torch.as_tensor(result.terminated, device=self.device).unsqueeze(-1)
         truncated = torch.as_tensor(result.truncated, device=self.device).unsqueeze(-1)
         return TensorDict(
-            {OBSERVATION_KEY: self._obs(result.observation),
-             OUTCOME_KEY: torch.as_tensor(result.outcome, device=self.device).unsqueeze(-1),
-             "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
-             "done": terminated | truncated, "terminated": terminated, "truncated": truncated},
-            batch_size=self.batch_size, device=self.device)
+            {
+                OBSERVATION_KEY: self._obs(result.observation),
+                OUTCOME_KEY: torch.as_tensor(result.outcome, device=self.device).unsqueeze(-1),
+                "reward": torch.as_tensor(result.reward, dtype=torch.float32, device=self.device).unsqueeze(-1),
+                "done": terminated | truncated,
+                "terminated": terminated,
+                "truncated": truncated,
+            },
+            batch_size=self.batch_size,
+            device=self.device,
+        )
 
     def _set_seed(self, seed: int | None) -> None:
         self.world.seed(seed)
@@ -90,8 +115,9 @@ class EpuckEnv(EnvBase):
         super().close(raise_if_closed=raise_if_closed)
 
 
-def stacked_env(world: World | WorldGroup, device: str | torch.device = "cpu",
-                episode_reward: bool = False) -> TransformedEnv:
+def stacked_env(
+    world: World | WorldGroup, device: str | torch.device = "cpu", episode_reward: bool = False
+) -> TransformedEnv:
     """The env the policy sees: the base env plus a STACK_FRAMES-state stack ([s_{t-2}, s_{t-1}, s_t],
     30 values for the e-puck) under STACK_KEY; with ``episode_reward`` also each robot's running
     return under EPISODE_REWARD_KEY (RewardSum), as training logs it.

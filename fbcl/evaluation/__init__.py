@@ -4,5 +4,14 @@ from fbcl.evaluation.figures import failure_map, trajectory_figure, write_figure
 from fbcl.evaluation.results import RESULT_OUTCOMES, LayoutResult, SuiteResult
 from fbcl.evaluation.runner import evaluate_layout, evaluate_suite, validation_max_steps
 
-__all__ = ["RESULT_OUTCOMES", "LayoutResult", "SuiteResult", "evaluate_layout", "evaluate_suite",
-           "failure_map", "trajectory_figure", "validation_max_steps", "write_figures"]
+__all__ = [
+    "RESULT_OUTCOMES",
+    "LayoutResult",
+    "SuiteResult",
+    "evaluate_layout",
+    "evaluate_suite",
+    "failure_map",
+    "trajectory_figure",
+    "validation_max_steps",
+    "write_figures",
+]

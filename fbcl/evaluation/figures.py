@@ -6,8 +6,9 @@ library code neither needs a display nor changes the caller's backend.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -53,8 +54,16 @@ def draw_failure_map(ax: Any, result: LayoutResult, show_ends: bool = True) -> N
     for label in RESULT_OUTCOMES:
         mask = result.mask(label)
         colour, marker, size = OUTCOME_STYLE[label]
-        ax.scatter(result.starts[mask, 0], result.starts[mask, 1], c=colour, marker=marker, s=size,
-                   linewidths=1.0, label=f"{label} {counts[label]}", zorder=4)
+        ax.scatter(
+            result.starts[mask, 0],
+            result.starts[mask, 1],
+            c=colour,
+            marker=marker,
+            s=size,
+            linewidths=1.0,
+            label=f"{label} {counts[label]}",
+            zorder=4,
+        )
         if show_ends and label != "success" and mask.any() and result.trajectories is not None:
             ends = np.array([result.trajectories[i][-1] for i in np.flatnonzero(mask)])
             ax.scatter(ends[:, 0], ends[:, 1], c=colour, marker=".", s=12, alpha=0.6, zorder=4)
@@ -82,15 +91,17 @@ def draw_trajectories(ax: Any, result: LayoutResult, successful_only: bool = Tru
     chosen = np.flatnonzero(result.mask("success")) if successful_only else np.arange(result.episodes)
     cmap = colormaps["hsv"]
     colours = cmap(chosen / max(result.episodes, 1))
-    lines = LineCollection([result.trajectories[i] for i in chosen], colors=colours, linewidths=0.6,
-                           alpha=0.8, zorder=3)
+    lines = LineCollection(
+        [result.trajectories[i] for i in chosen], colors=colours, linewidths=0.6, alpha=0.8, zorder=3
+    )
     ax.add_collection(lines)
     shown = "reached the goal" if successful_only else "episodes"
     ax.set_title(f"{result.name}: {len(chosen)}/{result.episodes} {shown}")
 
 
-def trajectory_figure(results: Sequence[LayoutResult], path: str | Path | None = None,
-                      successful_only: bool = True) -> Figure:
+def trajectory_figure(
+    results: Sequence[LayoutResult], path: str | Path | None = None, successful_only: bool = True
+) -> Figure:
     """Layouts side by side with their (successful) trajectories, like the paper's Fig. 7."""
     results = list(results)
     if not results:
@@ -111,8 +122,9 @@ def fig7_layouts(result: SuiteResult, names: Sequence[str] | None = None) -> lis
     return chosen or result.layouts[:3]
 
 
-def write_figures(result: SuiteResult | LayoutResult, directory: str | Path,
-                  trajectory_layouts: Sequence[str] | None = None) -> list[Path]:
+def write_figures(
+    result: SuiteResult | LayoutResult, directory: str | Path, trajectory_layouts: Sequence[str] | None = None
+) -> list[Path]:
     """Write ``failure_<NAME>.png`` per layout and ``trajectories.png`` (Fig. 7-like) to ``directory``.
 
     Returns the written paths (MLflow can log them as artifacts).
@@ -125,18 +137,25 @@ def write_figures(result: SuiteResult | LayoutResult, directory: str | Path,
         written.append(_save(fig, directory / f"failure_{layout_result.name}.png"))
     with_paths = [r for r in layouts if r.trajectories is not None]
     if with_paths:
-        chosen = (fig7_layouts(result, trajectory_layouts) if isinstance(result, SuiteResult)
-                  else with_paths)
+        chosen = fig7_layouts(result, trajectory_layouts) if isinstance(result, SuiteResult) else with_paths
         chosen = [r for r in chosen if r.trajectories is not None]
         if chosen:
             written.append(_save(trajectory_figure(chosen), directory / "trajectories.png"))
     return written
 
 
-def rollout_figure(layout: Any, starts: np.ndarray, paths: Sequence[np.ndarray],
-                   reasons: Sequence[str | None], path: str | Path | None = None, *,
-                   size: Sequence[float] = (2.0, 2.0), goal: Sequence[float] = (1.0, 1.0),
-                   goal_radius: float = 0.1, title: str | None = None) -> Figure:
+def rollout_figure(
+    layout: Any,
+    starts: np.ndarray,
+    paths: Sequence[np.ndarray],
+    reasons: Sequence[str | None],
+    path: str | Path | None = None,
+    *,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    title: str | None = None,
+) -> Figure:
     """A few robots' paths over the layout (``fbcl rollout out=FILE.png``): one colour per robot,
     the start with its heading, the end marked by its outcome (a plain dot while still running)."""
     from matplotlib import colormaps
@@ -150,12 +169,27 @@ def rollout_figure(layout: Any, starts: np.ndarray, paths: Sequence[np.ndarray],
     for i, (start, xy, reason) in enumerate(zip(np.asarray(starts), paths, reasons)):
         colour = colours(i % 10)
         ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.0, zorder=5)
-        ax.quiver([start[0]], [start[1]], [np.cos(start[2])], [np.sin(start[2])], color=colour,
-                  scale=25, width=0.005, zorder=6)
+        ax.quiver(
+            [start[0]],
+            [start[1]],
+            [np.cos(start[2])],
+            [np.sin(start[2])],
+            color=colour,
+            scale=25,
+            width=0.005,
+            zorder=6,
+        )
         label = "success" if reason == "goal" else reason
         style = OUTCOME_STYLE.get(label or "", ("k", ".", 30))
-        ax.scatter([xy[-1, 0]], [xy[-1, 1]], c=style[0], marker=style[1], s=max(style[2], 30), zorder=7,
-                   label=(label or "running") if (label or "running") not in labelled else None)
+        ax.scatter(
+            [xy[-1, 0]],
+            [xy[-1, 1]],
+            c=style[0],
+            marker=style[1],
+            s=max(style[2], 30),
+            zorder=7,
+            label=(label or "running") if (label or "running") not in labelled else None,
+        )
         labelled.add(label or "running")
     ax.set_title(title or layout.name)
     legend_below(ax)

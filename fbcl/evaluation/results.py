@@ -18,8 +18,8 @@ Extra keys may be added; these never change meaning.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,8 +29,12 @@ from fbcl.world.robot import OUTCOME_ID
 
 # Outcome labels as they appear in results: the world's "goal" is a validation "success".
 RESULT_OUTCOMES = ("success", "collision", "timeout", "immobile")
-_WORLD_ID = {"success": OUTCOME_ID["goal"], "collision": OUTCOME_ID["collision"],
-             "timeout": OUTCOME_ID["timeout"], "immobile": OUTCOME_ID["immobile"]}
+_WORLD_ID = {
+    "success": OUTCOME_ID["goal"],
+    "collision": OUTCOME_ID["collision"],
+    "timeout": OUTCOME_ID["timeout"],
+    "immobile": OUTCOME_ID["immobile"],
+}
 
 
 @dataclass
@@ -91,8 +95,11 @@ class LayoutResult:
         from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact
 
         hit = self.mask("collision")
-        out: dict[str, dict[str, int]] = {"hit": {k: 0 for k in CONTACT_KINDS},
-                                          "body": {"front": 0, "side": 0, "rear": 0}, "last_action": {}}
+        out: dict[str, dict[str, int]] = {
+            "hit": {k: 0 for k in CONTACT_KINDS},
+            "body": {"front": 0, "side": 0, "rear": 0},
+            "last_action": {},
+        }
         if not hit.any():
             return out
         poses = self.end_poses[hit]
@@ -112,8 +119,12 @@ class LayoutResult:
 
     def to_dict(self) -> dict[str, Any]:
         counts = self.counts()
-        out: dict[str, Any] = {"name": self.name, "episodes": self.episodes, **counts,
-                               "success_rate": self.success_rate}
+        out: dict[str, Any] = {
+            "name": self.name,
+            "episodes": self.episodes,
+            **counts,
+            "success_rate": self.success_rate,
+        }
         for label in RESULT_OUTCOMES[1:]:
             out[f"{label}_rate"] = self.rate(label)
         success = self.mask("success")
@@ -126,8 +137,9 @@ class LayoutResult:
         return out
 
 
-def outcome_metrics(prefix: str, layouts: Iterable[tuple[str, Mapping[str, float]]], *,
-                    mean: bool = False) -> dict[str, float]:
+def outcome_metrics(
+    prefix: str, layouts: Iterable[tuple[str, Mapping[str, float]]], *, mean: bool = False
+) -> dict[str, float]:
     """The MLflow metrics of validated layouts, the one place their keys are built.
 
     ``layouts``: (name, rates) pairs, rates as :meth:`LayoutResult.rates` gives them. Returns
@@ -188,8 +200,11 @@ class SuiteResult:
 
     def to_dict(self) -> dict[str, Any]:
         rates = [r.success_rate for r in self.layouts]
-        out: dict[str, Any] = {"policy": self.policy, "wall_s": round(self.wall_s, 4),
-                               "envs": [r.to_dict() for r in self.layouts]}
+        out: dict[str, Any] = {
+            "policy": self.policy,
+            "wall_s": round(self.wall_s, 4),
+            "envs": [r.to_dict() for r in self.layouts],
+        }
         out["suite"] = self.suite
         out["episodes"] = self.episodes
         out["robot_steps"] = self.robot_steps

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from typing import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 from omegaconf import DictConfig
@@ -42,8 +42,9 @@ def validation_max_steps(cfg: DictConfig) -> int:
     return steps
 
 
-def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int, np.ndarray, np.ndarray | None,
-                                                                         StepResult | None, np.ndarray | None]]:
+def play(
+    world: World, starts: np.ndarray, policy: Policy
+) -> Iterator[tuple[int, np.ndarray, np.ndarray | None, StepResult | None, np.ndarray | None]]:
     """Play one episode per start (robots ``0..n-1`` of ``world``) until every one has ended.
 
     Yields ``(t, active, actions, result, done)`` once for the start state (``t = 0``; actions,
@@ -63,8 +64,10 @@ def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int
         stacks = stack.get(active)
         actions = np.asarray(policy.act(stacks))
         if actions.shape != (active.size,):
-            raise ValueError(f"policy {policy.name!r}: act() returned shape {actions.shape} for "
-                             f"{active.size} robots; expected ({active.size},) action indices")
+            raise ValueError(
+                f"policy {policy.name!r}: act() returned shape {actions.shape} for "
+                f"{active.size} robots; expected ({active.size},) action indices"
+            )
         result = world.step(actions, active)
         t += 1
         done = result.terminated | result.truncated
@@ -76,9 +79,16 @@ def play(world: World, starts: np.ndarray, policy: Policy) -> Iterator[tuple[int
             raise RuntimeError(f"play: episodes ran past max_steps={limit}")
 
 
-def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, policy: Policy, *,
-                    max_steps: int | None = None, keep_trajectories: bool = True,
-                    seed: int | None = 0) -> LayoutResult:
+def evaluate_layout(
+    source: Source,
+    layout: Layout | None,
+    starts: np.ndarray,
+    policy: Policy,
+    *,
+    max_steps: int | None = None,
+    keep_trajectories: bool = True,
+    seed: int | None = 0,
+) -> LayoutResult:
     """Play one episode from every start of ``layout`` at once with ``policy``.
 
     ``source`` is a config (robot and world taken from it), a ``(RobotSpec, WorldSpec)`` pair, or a
@@ -97,8 +107,9 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
         if layout is None:
             raise ValueError("evaluate_layout: a layout is needed unless a World is given")
         robot, spec = specs_from_config(source, layout) if isinstance(source, DictConfig) else source
-        spec = dataclasses.replace(spec, sync_robot_bodies=False,
-                                   max_steps=spec.max_steps if max_steps is None else int(max_steps))
+        spec = dataclasses.replace(
+            spec, sync_robot_bodies=False, max_steps=spec.max_steps if max_steps is None else int(max_steps)
+        )
         world = World(robot, spec, layout, n, seed=seed)
     else:
         world = source
@@ -107,8 +118,10 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
         if world.num_robots < n:
             raise ValueError(f"evaluate_layout: the World has {world.num_robots} robots for {n} starts")
         if max_steps is not None and int(max_steps) != world.spec.max_steps:
-            raise ValueError(f"evaluate_layout: max_steps={max_steps} differs from the World's "
-                             f"{world.spec.max_steps}; build the World with it")
+            raise ValueError(
+                f"evaluate_layout: max_steps={max_steps} differs from the World's "
+                f"{world.spec.max_steps}; build the World with it"
+            )
         layout = world.layout
     try:
         limit = world.spec.max_steps
@@ -128,18 +141,28 @@ def evaluate_layout(source: Source, layout: Layout | None, starts: np.ndarray, p
                 finished = active[done]
                 outcome[finished] = result.outcome[done]
                 steps[finished] = t
-                end_poses[finished] = np.column_stack([world.x[finished], world.y[finished],
-                                                       world.heading[finished]])
+                end_poses[finished] = np.column_stack([world.x[finished], world.y[finished], world.heading[finished]])
                 last_actions[finished] = actions[done]
         trajectories = None
         if keep_trajectories:
             trajectories = [np.ascontiguousarray(path[: steps[i] + 1, i]) for i in range(n)]
         goal = (float(world.goal[0]), float(world.goal[1]))
-        result_out = LayoutResult(name=layout.name, layout=layout, starts=starts, outcome=outcome,
-                                  steps=steps, wall_s=time.perf_counter() - t0, goal=goal,
-                                  goal_radius=world.spec.goal_radius, size=tuple(world.spec.size),
-                                  max_steps=limit, trajectories=trajectories, end_poses=end_poses,
-                                  last_actions=last_actions, action_names=tuple(world.robot.action_names))
+        result_out = LayoutResult(
+            name=layout.name,
+            layout=layout,
+            starts=starts,
+            outcome=outcome,
+            steps=steps,
+            wall_s=time.perf_counter() - t0,
+            goal=goal,
+            goal_radius=world.spec.goal_radius,
+            size=tuple(world.spec.size),
+            max_steps=limit,
+            trajectories=trajectories,
+            end_poses=end_poses,
+            last_actions=last_actions,
+            action_names=tuple(world.robot.action_names),
+        )
     finally:
         if own_world:
             world.close()
@@ -164,9 +187,15 @@ def _threshold(cfg: DictConfig, stop_at_first_failure: bool | float | None) -> f
     return value
 
 
-def evaluate_suite(cfg: DictConfig, policy: Policy, layouts: Sequence[Layout] | None = None, *,
-                   stop_at_first_failure: bool | float | None = None, keep_trajectories: bool = True,
-                   starts: Callable[[Layout], np.ndarray] | None = None) -> SuiteResult:
+def evaluate_suite(
+    cfg: DictConfig,
+    policy: Policy,
+    layouts: Sequence[Layout] | None = None,
+    *,
+    stop_at_first_failure: bool | float | None = None,
+    keep_trajectories: bool = True,
+    starts: Callable[[Layout], np.ndarray] | None = None,
+) -> SuiteResult:
     """Validate ``policy`` on the configured suite (``validation.envs``, in order), or on ``layouts``.
 
     Starts come from ``fbcl.layouts.suite.validation_starts`` (the 400-start perimeter protocol,
@@ -189,25 +218,48 @@ def evaluate_suite(cfg: DictConfig, policy: Policy, layouts: Sequence[Layout] | 
     results: list[LayoutResult] = []
     stopped = False
     for k, layout in enumerate(layouts):
-        result = evaluate_layout(cfg, layout, starts_of(layout), policy, max_steps=max_steps,
-                                 keep_trajectories=keep_trajectories, seed=seed)
+        result = evaluate_layout(
+            cfg, layout, starts_of(layout), policy, max_steps=max_steps, keep_trajectories=keep_trajectories, seed=seed
+        )
         results.append(result)
         elapsed = time.perf_counter() - t0
         remaining = len(layouts) - k - 1
         counts = result.counts()
-        log.info("validate %s [%d/%d] %s: %d episodes, success %.3f (collision %d, timeout %d, "
-                 "immobile %d), %.2f s, ETA %.0f s", policy.name, k + 1, len(layouts), result.name,
-                 result.episodes, result.success_rate, counts["collision"], counts["timeout"],
-                 counts["immobile"], result.wall_s, elapsed / (k + 1) * remaining)
+        log.info(
+            "validate %s [%d/%d] %s: %d episodes, success %.3f (collision %d, timeout %d, "
+            "immobile %d), %.2f s, ETA %.0f s",
+            policy.name,
+            k + 1,
+            len(layouts),
+            result.name,
+            result.episodes,
+            result.success_rate,
+            counts["collision"],
+            counts["timeout"],
+            counts["immobile"],
+            result.wall_s,
+            elapsed / (k + 1) * remaining,
+        )
         if threshold is not None and result.success_rate < threshold and remaining:
-            log.info("validate %s: %s below p_success %.3f, stopping before %s", policy.name,
-                     result.name, threshold, layouts[k + 1].name)
+            log.info(
+                "validate %s: %s below p_success %.3f, stopping before %s",
+                policy.name,
+                result.name,
+                threshold,
+                layouts[k + 1].name,
+            )
             stopped = True
             break
     p = threshold if threshold is not None else float(cfg.validation.p_success)
-    return SuiteResult(policy=policy.name, layouts=results, wall_s=time.perf_counter() - t0,
-                       p_success=p, suite=str(cfg.validation.name), stopped_early=stopped,
-                       planned=[layout.name for layout in layouts])
+    return SuiteResult(
+        policy=policy.name,
+        layouts=results,
+        wall_s=time.perf_counter() - t0,
+        p_success=p,
+        suite=str(cfg.validation.name),
+        stopped_early=stopped,
+        planned=[layout.name for layout in layouts],
+    )
 
 
 __all__ = ["evaluate_layout", "evaluate_suite", "play", "validation_max_steps"]

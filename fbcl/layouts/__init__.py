@@ -15,6 +15,18 @@ from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, is_layout
 from fbcl.layouts.mutate import mutate_layout
 from fbcl.layouts.resolve import arena_params, generate, layout_from_config, load_layout_file
 
-__all__ = ["Circle", "Layout", "LayoutError", "Rectangle", "arena_params", "check_layout", "generate",
-           "is_layout_file", "layout_from_config", "layout_from_dict", "layout_violations",
-           "load_layout_file", "mutate_layout"]
+__all__ = [
+    "Circle",
+    "Layout",
+    "LayoutError",
+    "Rectangle",
+    "arena_params",
+    "check_layout",
+    "generate",
+    "is_layout_file",
+    "layout_from_config",
+    "layout_from_dict",
+    "layout_violations",
+    "load_layout_file",
+    "mutate_layout",
+]

@@ -54,8 +54,7 @@ TOL = 1e-9
 def _describe(o: Obstacle, i: int) -> str:
     if isinstance(o, Circle):
         return f"obstacles[{i}] (circle x={o.x:g}, y={o.y:g}, radius={o.radius:g})"
-    return (f"obstacles[{i}] (rectangle x={o.x:g}, y={o.y:g}, width={o.width:g}, "
-            f"height={o.height:g}, yaw={o.yaw:g})")
+    return f"obstacles[{i}] (rectangle x={o.x:g}, y={o.y:g}, width={o.width:g}, height={o.height:g}, yaw={o.yaw:g})"
 
 
 # ----------------------------------------------------------------------------------------- checks
@@ -65,9 +64,13 @@ def effective_goal(layout: Layout, goal: Sequence[float]) -> tuple[float, float]
     return float(g[0]), float(g[1])
 
 
-def layout_violations(layout: Layout, size: Sequence[float] = (2.0, 2.0),
-                      goal: Sequence[float] = (1.0, 1.0), goal_radius: float = 0.1,
-                      robot_radius: float = 0.035) -> list[str]:
+def layout_violations(
+    layout: Layout,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+) -> list[str]:
     """Everything wrong with ``layout`` in an arena of ``size`` (m), one readable line each.
 
     See the module docstring for the exact meaning of each check. An empty list means the layout
@@ -83,15 +86,13 @@ def layout_violations(layout: Layout, size: Sequence[float] = (2.0, 2.0),
             continue
         margin = wall_gap(o, (w, h))
         if margin < -TOL:
-            out.append(f"{_describe(o, i)} leaves the arena [0, {w:g}] x [0, {h:g}] by "
-                       f"{-margin:.4f} m")
+            out.append(f"{_describe(o, i)} leaves the arena [0, {w:g}] x [0, {h:g}] by {-margin:.4f} m")
     declared = layout.min_gap or 0.0
     for i, j, gap in pairwise_gaps(obstacles, max(declared, 0.0) - TOL):
         if gap < -TOL:
             out.append(f"obstacles[{i}] and obstacles[{j}] overlap (gap {gap:.4f} m < 0)")
         else:
-            out.append(f"obstacles[{i}] and obstacles[{j}]: edge-to-edge gap {gap:.4f} m < "
-                       f"min_gap {declared:g} m")
+            out.append(f"obstacles[{i}] and obstacles[{j}]: edge-to-edge gap {gap:.4f} m < min_gap {declared:g} m")
     gx, gy = effective_goal(layout, goal)
     if not (0 < gx < w and 0 < gy < h):
         out.append(f"goal [{gx:g}, {gy:g}] lies outside the arena [0, {w:g}] x [0, {h:g}]")
@@ -99,9 +100,11 @@ def layout_violations(layout: Layout, size: Sequence[float] = (2.0, 2.0),
     if obstacles:
         dist = point_distances(np.array([[gx, gy]]), obstacles)[0]
         for i in np.nonzero(dist < need - TOL)[0]:
-            out.append(f"goal region blocked: {_describe(obstacles[i], int(i))} is {dist[i]:.4f} m "
-                       f"from the goal [{gx:g}, {gy:g}]; the goal region needs {need:g} m clear "
-                       f"(goal_radius {goal_radius:g} + robot_radius {robot_radius:g})")
+            out.append(
+                f"goal region blocked: {_describe(obstacles[i], int(i))} is {dist[i]:.4f} m "
+                f"from the goal [{gx:g}, {gy:g}]; the goal region needs {need:g} m clear "
+                f"(goal_radius {goal_radius:g} + robot_radius {robot_radius:g})"
+            )
     for k, (x, y, heading) in enumerate(layout.starts or ()):
         label = f"starts[{k}] [{x:g}, {y:g}, {heading:g}]"
         if not (0 <= x <= w and 0 <= y <= h):
@@ -109,19 +112,24 @@ def layout_violations(layout: Layout, size: Sequence[float] = (2.0, 2.0),
             continue
         walls = min(wall_gaps(x, y, (w, h))) - robot_radius
         if walls <= 0:
-            out.append(f"{label}: the robot disc (radius {robot_radius:g} m) touches a wall "
-                       f"(clearance {walls:.4f} m)")
+            out.append(f"{label}: the robot disc (radius {robot_radius:g} m) touches a wall (clearance {walls:.4f} m)")
         if obstacles:
             dist = point_distances(np.array([[x, y]]), obstacles)[0] - robot_radius
             for i in np.nonzero(dist <= 0)[0]:
-                out.append(f"{label}: the robot disc (radius {robot_radius:g} m) is inside or "
-                           f"touching {_describe(obstacles[i], int(i))} (clearance {dist[i]:.4f} m)")
+                out.append(
+                    f"{label}: the robot disc (radius {robot_radius:g} m) is inside or "
+                    f"touching {_describe(obstacles[i], int(i))} (clearance {dist[i]:.4f} m)"
+                )
     return out
 
 
-def check_layout(layout: Layout, size: Sequence[float] = (2.0, 2.0),
-                 goal: Sequence[float] = (1.0, 1.0), goal_radius: float = 0.1,
-                 robot_radius: float = 0.035) -> Layout:
+def check_layout(
+    layout: Layout,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+) -> Layout:
     """Raise a LayoutError listing every violation; return the layout unchanged when it is fine."""
     problems = layout_violations(layout, size, goal, goal_radius, robot_radius)
     if problems:
@@ -131,8 +139,9 @@ def check_layout(layout: Layout, size: Sequence[float] = (2.0, 2.0),
 
 
 # ---------------------------------------------------------------------------------- reachability
-def free_space_grid(layout: Layout, size: Sequence[float] = (2.0, 2.0), robot_radius: float = 0.035,
-                    resolution: float = 0.005) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def free_space_grid(
+    layout: Layout, size: Sequence[float] = (2.0, 2.0), robot_radius: float = 0.035, resolution: float = 0.005
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Robot-centre grid (xs, ys, free) where free[j, i] means the disc at (xs[i], ys[j]) is free.
 
     A cell counts as free only with clearance >= resolution / 2, so moving between neighbouring free
@@ -158,9 +167,15 @@ def free_space_grid(layout: Layout, size: Sequence[float] = (2.0, 2.0), robot_ra
     return xs, ys, free
 
 
-def reachable_mask(layout: Layout, points: np.ndarray, size: Sequence[float] = (2.0, 2.0),
-                   goal: Sequence[float] = (1.0, 1.0), goal_radius: float = 0.1,
-                   robot_radius: float = 0.035, resolution: float = 0.005) -> np.ndarray:
+def reachable_mask(
+    layout: Layout,
+    points: np.ndarray,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+    resolution: float = 0.005,
+) -> np.ndarray:
     """For each robot-centre point (P, 2): can the robot disc drive from it into the goal region?
 
     A flood fill (8-connected, conservative; see :func:`free_space_grid`) of the free space from the
@@ -187,9 +202,14 @@ def reachable_mask(layout: Layout, points: np.ndarray, size: Sequence[float] = (
     return out
 
 
-def straight_line_blocked(layout: Layout, starts: np.ndarray, goal: Sequence[float] = (1.0, 1.0),
-                          goal_radius: float = 0.1, robot_radius: float = 0.035,
-                          step: float = 0.002) -> np.ndarray:
+def straight_line_blocked(
+    layout: Layout,
+    starts: np.ndarray,
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+    step: float = 0.002,
+) -> np.ndarray:
     """For each start (P, >=2): does the robot disc, swept straight to the goal region, hit an obstacle?
 
     The segment runs from the start to the point ``goal_radius`` short of the goal (where the robot
@@ -222,11 +242,17 @@ class Placer:
     closer than ``goal_clearance`` to the goal.
     """
 
-    def __init__(self, size: Sequence[float] = (2.0, 2.0), min_gap: float = 0.0,
-                 wall_gap: float = 0.0, goal: Sequence[float] | None = (1.0, 1.0),
-                 goal_clearance: float = 0.0, region: Sequence[float] | None = None,
-                 obstacles: Iterable[Obstacle] = (),
-                 keepout: Sequence[tuple[float, float, float]] = ()) -> None:
+    def __init__(
+        self,
+        size: Sequence[float] = (2.0, 2.0),
+        min_gap: float = 0.0,
+        wall_gap: float = 0.0,
+        goal: Sequence[float] | None = (1.0, 1.0),
+        goal_clearance: float = 0.0,
+        region: Sequence[float] | None = None,
+        obstacles: Iterable[Obstacle] = (),
+        keepout: Sequence[tuple[float, float, float]] = (),
+    ) -> None:
         self.size = (float(size[0]), float(size[1]))
         self.min_gap = float(min_gap)
         self.wall_gap = float(wall_gap)
@@ -262,8 +288,7 @@ class Placer:
             return f"non-positive size {sizes}"
         margin = wall_gap(o, self.size)
         if margin < self.wall_gap - TOL:
-            return ("leaves the arena" if margin < -TOL else
-                    f"{margin:.4f} m from a wall < wall_gap {self.wall_gap:g} m")
+            return "leaves the arena" if margin < -TOL else f"{margin:.4f} m from a wall < wall_gap {self.wall_gap:g} m"
         x0, y0, x1, y1 = self.region
         ex, ey = extent(o)
         if o.x - ex < x0 - TOL or o.y - ey < y0 - TOL or o.x + ex > x1 + TOL or o.y + ey > y1 + TOL:
@@ -277,8 +302,7 @@ class Placer:
             bad = np.nonzero(d < self.keepout[:, 2] - TOL)[0]
             if bad.size:
                 k = int(bad[0])
-                return (f"{d[k]:.4f} m from the kept-out point {self.keepout[k, :2].tolist()} "
-                        f"< {self.keepout[k, 2]:g} m")
+                return f"{d[k]:.4f} m from the kept-out point {self.keepout[k, :2].tolist()} < {self.keepout[k, 2]:g} m"
         if self.obstacles:
             dist = np.hypot(self._xy[:, 0] - o.x, self._xy[:, 1] - o.y)
             lower = dist - self._outer - bounding_radius(o)
@@ -297,11 +321,16 @@ class Placer:
         w, h = self.size
         x0, y0, x1, y1 = self.region
         lo, m = radius, radius + self.wall_gap
-        ok = ((xy[:, 0] >= max(x0 + lo, m) - TOL) & (xy[:, 1] >= max(y0 + lo, m) - TOL)
-              & (xy[:, 0] <= min(x1 - lo, w - m) + TOL) & (xy[:, 1] <= min(y1 - lo, h - m) + TOL))
+        ok = (
+            (xy[:, 0] >= max(x0 + lo, m) - TOL)
+            & (xy[:, 1] >= max(y0 + lo, m) - TOL)
+            & (xy[:, 0] <= min(x1 - lo, w - m) + TOL)
+            & (xy[:, 1] <= min(y1 - lo, h - m) + TOL)
+        )
         if self.goal is not None and self.goal_clearance > 0:  # the goal point's distance to each circle
-            ok &= circle_distances(np.array([self.goal]), xy, np.full(len(xy), radius))[2][0] \
-                >= self.goal_clearance - TOL
+            ok &= (
+                circle_distances(np.array([self.goal]), xy, np.full(len(xy), radius))[2][0] >= self.goal_clearance - TOL
+            )
         if len(self.keepout) and ok.any():  # each kept-out point's distance to each circle
             d = circle_distances(self.keepout[:, :2], xy, np.full(len(xy), radius))[2].T
             ok &= (d >= self.keepout[None, :, 2] - TOL).all(axis=1)

@@ -50,10 +50,17 @@ _COMMON: dict[str, tuple[str, Any, str]] = {
     "kind": ("str", _REQUIRED, "generator kind"),
     "seed": ("int", _REQUIRED, "seed of the layout's own random stream (never the run seed)"),
     "size": ("pair", [2.0, 2.0], "m, arena [width x, height y] the layout is made for"),
-    "goal_clearance": ("float", 0.15, "m, obstacle edges keep this far from the goal (>= "
-                                      "goal_radius 0.1 + robot radius 0.035 keeps the goal region clear)"),
-    "start_clearance": ("float", 0.04, "m, obstacle edges keep this far from declared start "
-                                       "positions (robot radius 0.035 + 5 mm)"),
+    "goal_clearance": (
+        "float",
+        0.15,
+        "m, obstacle edges keep this far from the goal (>= "
+        "goal_radius 0.1 + robot radius 0.035 keeps the goal region clear)",
+    ),
+    "start_clearance": (
+        "float",
+        0.04,
+        "m, obstacle edges keep this far from declared start positions (robot radius 0.035 + 5 mm)",
+    ),
     "decimals": ("int", 4, "decimal places coordinates and sizes are rounded to (4: 0.1 mm)"),
 }
 _PLACED = {
@@ -65,42 +72,64 @@ _PLACED = {
 _LATTICE_SEED = {"seed": ("int", 0, "recorded only: a lattice has no randomness")}
 KINDS: dict[str, dict[str, tuple[str, Any, str]]] = {
     "scattered": {
-        **_COMMON, **_PLACED,
+        **_COMMON,
+        **_PLACED,
         "count": ("int", None, "number of circles (with radius); omit when radii is given"),
         "radius": ("range", None, "m, one radius or a [min, max] range drawn uniformly"),
         "radii": ("floats", None, "m, one circle per listed radius (instead of count + radius)"),
         "base": ("ref", None, "layout (conf/obstacles name or file) whose obstacles are kept first"),
     },
     "grid": {
-        **_COMMON, **_LATTICE_SEED,
+        **_COMMON,
+        **_LATTICE_SEED,
         "radius": ("float", _REQUIRED, "m, circle radius"),
         "gap": ("float", _REQUIRED, "m, edge-to-edge gap between neighbouring circles"),
-        "region": ("box", _REQUIRED, "m, [x_min, y_min, x_max, y_max]; circles lie inside, the "
-                                     "lattice is centred in it"),
-        "stagger": ("bool", False, "offset every other row by half a pitch (hexagonal lattice, "
-                                   "rows sqrt(3)/2 pitch apart, all neighbours gap apart)"),
+        "region": (
+            "box",
+            _REQUIRED,
+            "m, [x_min, y_min, x_max, y_max]; circles lie inside, the lattice is centred in it",
+        ),
+        "stagger": (
+            "bool",
+            False,
+            "offset every other row by half a pitch (hexagonal lattice, "
+            "rows sqrt(3)/2 pitch apart, all neighbours gap apart)",
+        ),
         "exclude": ("boxes", [], "m, boxes no circle may touch (e.g. to open a corridor)"),
     },
     "mixed": {
-        **_COMMON, **_PLACED,
+        **_COMMON,
+        **_PLACED,
         "circles": ("int", _REQUIRED, "number of circles"),
         "radius": ("range", None, "m, circle radius or [min, max] (needed when circles > 0)"),
         "rectangles": ("int", _REQUIRED, "number of rectangles"),
-        "side": ("range", None, "m, each rectangle side or [min, max] drawn independently "
-                                "(needed when rectangles > 0)"),
+        "side": (
+            "range",
+            None,
+            "m, each rectangle side or [min, max] drawn independently (needed when rectangles > 0)",
+        ),
         "yaw": ("range", [0.0, math.pi], "rad, rectangle yaw or [min, max] drawn uniformly"),
     },
     "warehouse": {
-        **_COMMON, **_LATTICE_SEED,
-        "shelf": ("pair", _REQUIRED, "m, [length, depth] of one shelf (each rounded to an even number of "
-                                     "rounding units, so shelf centres stay on the rounding grid)"),
+        **_COMMON,
+        **_LATTICE_SEED,
+        "shelf": (
+            "pair",
+            _REQUIRED,
+            "m, [length, depth] of one shelf (each rounded to an even number of "
+            "rounding units, so shelf centres stay on the rounding grid)",
+        ),
         "rows": ("int", _REQUIRED, "shelf rows"),
         "cols": ("int", _REQUIRED, "shelves per row"),
         "aisle": ("float", _REQUIRED, "m, gap between neighbouring rows"),
         "cross_aisle": ("float", None, "m, gap between neighbouring shelves of a row; null = aisle"),
         "center": ("pair", None, "m, centre of the shelf block; null = the goal"),
-        "orientation": ("str", "horizontal", "'horizontal': shelves' length along x, rows stacked "
-                                            "in y; 'vertical': length along y, rows side by side in x"),
+        "orientation": (
+            "str",
+            "horizontal",
+            "'horizontal': shelves' length along x, rows stacked "
+            "in y; 'vertical': length along y, rows side by side in x",
+        ),
     },
 }
 
@@ -181,8 +210,11 @@ def normalize(generator: Mapping[str, Any], name: str = "LAYOUT") -> dict[str, A
     for key, (ftype, default, _doc) in spec.items():
         if generator.get(key) is None:
             if default is _REQUIRED:
-                raise _err(name, f"generator.{key} is missing for a {kind!r} generator "
-                                 f"(needs {[k for k, v in spec.items() if v[1] is _REQUIRED]})")
+                raise _err(
+                    name,
+                    f"generator.{key} is missing for a {kind!r} generator "
+                    f"(needs {[k for k, v in spec.items() if v[1] is _REQUIRED]})",
+                )
             out[key] = default
         else:
             out[key] = _parse_field(ftype, generator[key], key, name)
@@ -210,9 +242,13 @@ def normalize(generator: Mapping[str, Any], name: str = "LAYOUT") -> dict[str, A
 
 
 # ------------------------------------------------------------------------------------ entry point
-def generate(generator: Mapping[str, Any], name: str, goal: Sequence[float] | None = None,
-             starts: Sequence[Sequence[float]] | None = None,
-             resolve_ref: Callable[[str], Layout] | None = None) -> Layout:
+def generate(
+    generator: Mapping[str, Any],
+    name: str,
+    goal: Sequence[float] | None = None,
+    starts: Sequence[Sequence[float]] | None = None,
+    resolve_ref: Callable[[str], Layout] | None = None,
+) -> Layout:
     """Build the layout a generator config describes; deterministic from its ``seed``.
 
     ``goal`` is the layout's own goal (None: the arena centre, as the world's default (1, 1) for
@@ -230,9 +266,14 @@ def generate(generator: Mapping[str, Any], name: str, goal: Sequence[float] | No
     obstacles, min_gap, stats = builder(cfg, name, goal_xy, keepout, resolve_ref)
     plain = {k: v for k, v in cfg.items() if v is not None}
     source = {"generator": plain, **stats}
-    layout = Layout(name=name, obstacles=tuple(obstacles),
-                    goal=(float(goal[0]), float(goal[1])) if goal is not None else None,
-                    min_gap=min_gap, starts=poses, source=source)
+    layout = Layout(
+        name=name,
+        obstacles=tuple(obstacles),
+        goal=(float(goal[0]), float(goal[1])) if goal is not None else None,
+        min_gap=min_gap,
+        starts=poses,
+        source=source,
+    )
     log.debug("generated %s: %d obstacles (%s)", name, len(obstacles), cfg["kind"])
     return layout
 
@@ -252,8 +293,7 @@ def _centre_box(cfg: Mapping[str, Any], ex: float, ey: float) -> tuple[float, fl
 def _check_region(cfg: Mapping[str, Any], name: str) -> None:
     w, h = cfg["size"]
     region = cfg["region"]
-    if region is not None and (region[0] < -TOL or region[1] < -TOL or region[2] > w + TOL
-                               or region[3] > h + TOL):
+    if region is not None and (region[0] < -TOL or region[1] < -TOL or region[2] > w + TOL or region[3] > h + TOL):
         raise _err(name, f"generator.region: {region} leaves the arena [0, {w:g}] x [0, {h:g}]")
 
 
@@ -277,9 +317,12 @@ def _precheck(cfg: Mapping[str, Any], name: str, shapes: Sequence[Obstacle], wha
     for o in shapes:
         bx0, by0, bx1, by1 = _centre_box(cfg, *extent(o))
         if bx0 > bx1 + TOL or by0 > by1 + TOL:
-            raise _err(name, f"impossible request: {what}: an obstacle of half extents "
-                             f"{[round(v, 4) for v in extent(o)]} m does not fit in the region "
-                             f"{cfg['region'] or [0, 0, w, h]} with wall_gap {cfg['wall_gap']:g} m")
+            raise _err(
+                name,
+                f"impossible request: {what}: an obstacle of half extents "
+                f"{[round(v, 4) for v in extent(o)]} m does not fit in the region "
+                f"{cfg['region'] or [0, 0, w, h]} with wall_gap {cfg['wall_gap']:g} m",
+            )
     # Oler: every centre lies in the box of the smallest extents, and any two sit at least
     # 2 * (smallest inner radius) + min_gap apart (inner discs are inside the obstacles).
     bx0, by0, bx1, by1 = _centre_box(cfg, min(extent(o)[0] for o in shapes), min(extent(o)[1] for o in shapes))
@@ -287,21 +330,32 @@ def _precheck(cfg: Mapping[str, Any], name: str, shapes: Sequence[Obstacle], wha
     bound = _oler_bound(bx1 - bx0, by1 - by0, d)
     # Area: the obstacles grown by min_gap/2 are disjoint and lie in the region grown by min_gap/2.
     x0, y0, x1, y1 = cfg["region"] or (0.0, 0.0, w, h)
-    x0, y0, x1, y1 = max(x0, cfg["wall_gap"]), max(y0, cfg["wall_gap"]), \
-        min(x1, w - cfg["wall_gap"]), min(y1, h - cfg["wall_gap"])
+    x0, y0, x1, y1 = (
+        max(x0, cfg["wall_gap"]),
+        max(y0, cfg["wall_gap"]),
+        min(x1, w - cfg["wall_gap"]),
+        min(y1, h - cfg["wall_gap"]),
+    )
     room = (x1 - x0) * (y1 - y0) + (g / 2) * 2 * ((x1 - x0) + (y1 - y0)) + math.pi * g * g / 4
-    need = sum(math.pi * (o.radius + g / 2) ** 2 if isinstance(o, Circle) else
-               o.width * o.height + (g / 2) * 2 * (o.width + o.height) + math.pi * g * g / 4
-               for o in shapes)
+    need = sum(
+        math.pi * (o.radius + g / 2) ** 2
+        if isinstance(o, Circle)
+        else o.width * o.height + (g / 2) * 2 * (o.width + o.height) + math.pi * g * g / 4
+        for o in shapes
+    )
     if len(shapes) > bound or need > room:
-        raise _err(name, f"impossible request: {what} with min_gap {g:g} m cannot fit in "
-                         f"{x1 - x0:g} m x {y1 - y0:g} m (at most {int(bound)} obstacles keep "
-                         f"{d:g} m between centres; they need {need:.3f} m² of {room:.3f} m²); "
-                         f"lower the count or min_gap, or enlarge the region")
+        raise _err(
+            name,
+            f"impossible request: {what} with min_gap {g:g} m cannot fit in "
+            f"{x1 - x0:g} m x {y1 - y0:g} m (at most {int(bound)} obstacles keep "
+            f"{d:g} m between centres; they need {need:.3f} m² of {room:.3f} m²); "
+            f"lower the count or min_gap, or enlarge the region",
+        )
 
 
-def _place_random(cfg: Mapping[str, Any], name: str, rng: np.random.Generator, shapes: Sequence[Obstacle],
-                  placer: Placer, what: str) -> int:
+def _place_random(
+    cfg: Mapping[str, Any], name: str, rng: np.random.Generator, shapes: Sequence[Obstacle], placer: Placer, what: str
+) -> int:
     """Drop each shape (its size and yaw fixed) at random positions until one fits; returns attempts."""
     total = 0
     dec = cfg["decimals"]
@@ -310,11 +364,14 @@ def _place_random(cfg: Mapping[str, Any], name: str, rng: np.random.Generator, s
         tried = 0
         while True:
             if tried >= cfg["max_attempts"]:
-                raise _err(name, f"could not place the {_shape_text(shape)} ({k + 1} of {what}) "
-                                 f"after {cfg['max_attempts']} random positions (generator."
-                                 f"max_attempts); the request is too dense for random placement: "
-                                 f"lower the count or min_gap {cfg['min_gap']:g} m, enlarge "
-                                 f"the region, or try another seed")
+                raise _err(
+                    name,
+                    f"could not place the {_shape_text(shape)} ({k + 1} of {what}) "
+                    f"after {cfg['max_attempts']} random positions (generator."
+                    f"max_attempts); the request is too dense for random placement: "
+                    f"lower the count or min_gap {cfg['min_gap']:g} m, enlarge "
+                    f"the region, or try another seed",
+                )
             n = min(_BATCH, cfg["max_attempts"] - tried)
             xy = np.round(np.column_stack([rng.uniform(bx0, bx1, n), rng.uniform(by0, by1, n)]), dec)
             if isinstance(shape, Circle):
@@ -349,9 +406,13 @@ def _declared_gap(g: float) -> float | None:
 
 
 # ----------------------------------------------------------------------------------------- kinds
-def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-               keepout: list, resolve_ref: Callable[[str], Layout] | None
-               ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+def _scattered(
+    cfg: dict[str, Any],
+    name: str,
+    goal: tuple[float, float],
+    keepout: list,
+    resolve_ref: Callable[[str], Layout] | None,
+) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     _check_region(cfg, name)
     rng = np.random.default_rng(cfg["seed"])
     dec = cfg["decimals"]
@@ -369,35 +430,48 @@ def _scattered(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     # Largest first: big circles find room while the arena is empty, small ones fill the gaps.
     shapes = [Circle(0.0, 0.0, r) for r in sorted(radii, reverse=True)]
     lo, hi = min(radii, default=0.0), max(radii, default=0.0)
-    what = f"{len(shapes)} circles (radius {lo:g} m)" if lo == hi else \
-        f"{len(shapes)} circles (radius {lo:g}-{hi:g} m)"
+    what = f"{len(shapes)} circles (radius {lo:g} m)" if lo == hi else f"{len(shapes)} circles (radius {lo:g}-{hi:g} m)"
     _precheck(cfg, name, shapes, what)
     base_obstacles: tuple[Obstacle, ...] = ()
     min_gap = _declared_gap(cfg["min_gap"])
     if cfg["base"] is not None:
         if resolve_ref is None:
-            raise _err(name, f"generator.base: {cfg['base']!r} is a layout reference; generate through "
-                             f"fbcl.layouts.resolve.generate (or layout_from_config), which resolves it")
+            raise _err(
+                name,
+                f"generator.base: {cfg['base']!r} is a layout reference; generate through "
+                f"fbcl.layouts.resolve.generate (or layout_from_config), which resolves it",
+            )
         base = resolve_ref(cfg["base"])
         base_obstacles = base.obstacles
         min_gap = None if base.min_gap is None else min(base.min_gap, cfg["min_gap"])
         min_gap = _declared_gap(min_gap) if min_gap is not None else None
-    placer = Placer(cfg["size"], cfg["min_gap"], cfg["wall_gap"], goal, cfg["goal_clearance"],
-                    cfg["region"], base_obstacles, keepout)
+    placer = Placer(
+        cfg["size"],
+        cfg["min_gap"],
+        cfg["wall_gap"],
+        goal,
+        cfg["goal_clearance"],
+        cfg["region"],
+        base_obstacles,
+        keepout,
+    )
     attempts = _place_random(cfg, name, rng, shapes, placer, what)
     return placer.obstacles, min_gap, {"attempts": attempts}
 
 
-def _mixed(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-           keepout: list, resolve_ref: Callable[[str], Layout] | None
-           ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+def _mixed(
+    cfg: dict[str, Any],
+    name: str,
+    goal: tuple[float, float],
+    keepout: list,
+    resolve_ref: Callable[[str], Layout] | None,
+) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     _check_region(cfg, name)
     rng = np.random.default_rng(cfg["seed"])
     dec = cfg["decimals"]
     for count_key, size_key in (("circles", "radius"), ("rectangles", "side")):
         if cfg[count_key] > 0 and cfg[size_key] is None:
-            raise _err(name, f"generator.{size_key} is needed (m, or [min, max]) for "
-                             f"{count_key}={cfg[count_key]}")
+            raise _err(name, f"generator.{size_key} is needed (m, or [min, max]) for {count_key}={cfg[count_key]}")
     shapes: list[Obstacle] = []
     if cfg["circles"]:
         shapes += [Circle(0.0, 0.0, _r(r, dec)) for r in rng.uniform(*cfg["radius"], cfg["circles"])]
@@ -411,8 +485,9 @@ def _mixed(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     shapes.sort(key=lambda o: -bounding_area(o))  # largest first, as for scattered
     what = f"{cfg['circles']} circles and {cfg['rectangles']} rectangles"
     _precheck(cfg, name, shapes, what)
-    placer = Placer(cfg["size"], cfg["min_gap"], cfg["wall_gap"], goal, cfg["goal_clearance"],
-                    cfg["region"], (), keepout)
+    placer = Placer(
+        cfg["size"], cfg["min_gap"], cfg["wall_gap"], goal, cfg["goal_clearance"], cfg["region"], (), keepout
+    )
     attempts = _place_random(cfg, name, rng, shapes, placer, what)
     return placer.obstacles, _declared_gap(cfg["min_gap"]), {"attempts": attempts}
 
@@ -432,9 +507,13 @@ def _keep(o: Obstacle, goal: tuple[float, float], cfg: Mapping[str, Any], keepou
     return True
 
 
-def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-          keepout: list, resolve_ref: Callable[[str], Layout] | None
-          ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+def _grid(
+    cfg: dict[str, Any],
+    name: str,
+    goal: tuple[float, float],
+    keepout: list,
+    resolve_ref: Callable[[str], Layout] | None,
+) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     w, h = cfg["size"]
     x0, y0, x1, y1 = cfg["region"]
     if x0 < -TOL or y0 < -TOL or x1 > w + TOL or y1 > h + TOL:
@@ -442,7 +521,7 @@ def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     dec = cfg["decimals"]
     r, gap = _r(cfg["radius"], dec), _r(cfg["gap"], dec)
     # Work in integer units of 10^-decimals m so the rounded lattice keeps its gaps exactly.
-    q = 10 ** dec
+    q = 10**dec
     pitch = round((2 * r + gap) * q)
     shift = (pitch + 1) // 2 if cfg["stagger"] else 0
     if cfg["stagger"]:  # smallest row pitch keeping the diagonal neighbours a full pitch apart
@@ -455,8 +534,9 @@ def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     lo_x, hi_x = math.ceil(x0 * q - 1e-6) + ri, math.floor(x1 * q + 1e-6) - ri
     lo_y, hi_y = math.ceil(y0 * q - 1e-6) + ri, math.floor(y1 * q + 1e-6) - ri
     if hi_x - lo_x < shift or hi_y < lo_y:
-        raise _err(name, f"impossible request: generator.region {cfg['region']} is too small for one "
-                         f"circle of radius {r:g} m")
+        raise _err(
+            name, f"impossible request: generator.region {cfg['region']} is too small for one circle of radius {r:g} m"
+        )
     cols = (hi_x - lo_x - shift) // pitch + 1
     rows = (hi_y - lo_y) // row_pitch + 1
     # Centred in the region (the slack split evenly, rounded down to whole units).
@@ -467,10 +547,16 @@ def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     for j in range(rows):
         for i in range(cols):
             c = Circle((cx + i * pitch + (shift if j % 2 else 0)) / q, (cy + j * row_pitch) / q, r)
-            if any(float(point_distances(np.array([[c.x, c.y]]),
-                                         [Rectangle((b[0] + b[2]) / 2, (b[1] + b[3]) / 2,
-                                                    b[2] - b[0], b[3] - b[1])])[0, 0]) < r
-                   for b in cfg["exclude"]):
+            if any(
+                float(
+                    point_distances(
+                        np.array([[c.x, c.y]]),
+                        [Rectangle((b[0] + b[2]) / 2, (b[1] + b[3]) / 2, b[2] - b[0], b[3] - b[1])],
+                    )[0, 0]
+                )
+                < r
+                for b in cfg["exclude"]
+            ):
                 removed_excluded += 1
                 continue
             if not _keep(c, goal, cfg, keepout):
@@ -479,17 +565,25 @@ def _grid(cfg: dict[str, Any], name: str, goal: tuple[float, float],
             out.append(c)
     if not out:
         raise _err(name, "the grid is empty once the goal region, starts and exclude boxes are kept free")
-    stats = {"rows": rows, "cols": cols, "removed_near_goal_or_starts": removed_goal,
-             "removed_excluded": removed_excluded}
+    stats = {
+        "rows": rows,
+        "cols": cols,
+        "removed_near_goal_or_starts": removed_goal,
+        "removed_excluded": removed_excluded,
+    }
     return out, _declared_gap((pitch - 2 * ri) / q), stats
 
 
-def _warehouse(cfg: dict[str, Any], name: str, goal: tuple[float, float],
-               keepout: list, resolve_ref: Callable[[str], Layout] | None
-               ) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
+def _warehouse(
+    cfg: dict[str, Any],
+    name: str,
+    goal: tuple[float, float],
+    keepout: list,
+    resolve_ref: Callable[[str], Layout] | None,
+) -> tuple[list[Obstacle], float | None, dict[str, Any]]:
     w, h = cfg["size"]
     dec = cfg["decimals"]
-    q = 10 ** dec
+    q = 10**dec
     # Integer units of 10^-decimals m; shelf sizes to an even number of units, so every shelf
     # centre lands on the rounding grid and the aisles stay exactly as wide as written.
     length, depth = (2 * max(1, round(v * q / 2)) for v in cfg["shelf"])
@@ -503,10 +597,13 @@ def _warehouse(cfg: dict[str, Any], name: str, goal: tuple[float, float],
     sx, sy = (span_along, span_across) if horizontal else (span_across, span_along)
     x0, y0 = round(cx * q - sx / 2), round(cy * q - sy / 2)  # the block's lower-left corner
     if x0 < 0 or y0 < 0 or x0 + sx > w * q + 1e-6 or y0 + sy > h * q + 1e-6:
-        raise _err(name, f"impossible request: {cfg['rows']} rows x {cfg['cols']} shelves "
-                         f"{length / q:g} x {depth / q:g} m with aisles {aisle / q:g}/{cross / q:g} m "
-                         f"span {sx / q:.3f} x {sy / q:.3f} m around {[cx, cy]}, beyond the arena "
-                         f"[0, {w:g}] x [0, {h:g}]")
+        raise _err(
+            name,
+            f"impossible request: {cfg['rows']} rows x {cfg['cols']} shelves "
+            f"{length / q:g} x {depth / q:g} m with aisles {aisle / q:g}/{cross / q:g} m "
+            f"span {sx / q:.3f} x {sy / q:.3f} m around {[cx, cy]}, beyond the arena "
+            f"[0, {w:g}] x [0, {h:g}]",
+        )
     out: list[Obstacle] = []
     removed = 0
     for j in range(cfg["rows"]):
@@ -526,7 +623,10 @@ def _warehouse(cfg: dict[str, Any], name: str, goal: tuple[float, float],
 
 
 _BUILDERS: dict[str, Callable[..., tuple[list[Obstacle], float | None, dict[str, Any]]]] = {
-    "scattered": _scattered, "grid": _grid, "mixed": _mixed, "warehouse": _warehouse,
+    "scattered": _scattered,
+    "grid": _grid,
+    "mixed": _mixed,
+    "warehouse": _warehouse,
 }
 
 

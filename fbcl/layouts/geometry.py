@@ -42,27 +42,39 @@ class ObstacleArrays:
         obstacles = list(obstacles)
         circle_xy, circle_r = _circle_fields([o for o in obstacles if isinstance(o, Circle)])
         rect_xy, rect_half, rect_cos, rect_sin = _rect_fields([o for o in obstacles if isinstance(o, Rectangle)])
-        return cls(circle_xy=circle_xy, circle_r=circle_r, rect_xy=rect_xy, rect_half=rect_half,
-                   rect_cos=rect_cos, rect_sin=rect_sin)
+        return cls(
+            circle_xy=circle_xy,
+            circle_r=circle_r,
+            rect_xy=rect_xy,
+            rect_half=rect_half,
+            rect_cos=rect_cos,
+            rect_sin=rect_sin,
+        )
 
 
 def _circle_fields(circles: Sequence[Circle]) -> tuple[np.ndarray, np.ndarray]:
     """Centres (C, 2) and radii (C,) of circles."""
-    return (np.array([[c.x, c.y] for c in circles], dtype=np.float64).reshape(-1, 2),
-            np.array([c.radius for c in circles], dtype=np.float64))
+    return (
+        np.array([[c.x, c.y] for c in circles], dtype=np.float64).reshape(-1, 2),
+        np.array([c.radius for c in circles], dtype=np.float64),
+    )
 
 
 def _rect_fields(rects: Sequence[Rectangle]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Centres (R, 2), half sizes (R, 2) and the cos and sin of the yaws (R,) of rectangles."""
     yaw = np.array([r.yaw for r in rects], dtype=np.float64)
-    return (np.array([[r.x, r.y] for r in rects], dtype=np.float64).reshape(-1, 2),
-            np.array([[r.width / 2, r.height / 2] for r in rects], dtype=np.float64).reshape(-1, 2),
-            np.cos(yaw), np.sin(yaw))
+    return (
+        np.array([[r.x, r.y] for r in rects], dtype=np.float64).reshape(-1, 2),
+        np.array([[r.width / 2, r.height / 2] for r in rects], dtype=np.float64).reshape(-1, 2),
+        np.cos(yaw),
+        np.sin(yaw),
+    )
 
 
 # ------------------------------------------------------------------- the three distance helpers
-def circle_distances(points: np.ndarray, centres: np.ndarray, radii: np.ndarray
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def circle_distances(
+    points: np.ndarray, centres: np.ndarray, radii: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(delta, norm, dist), each (P, C) (delta (P, C, 2)): each point (P, 2) minus each circle's
     centre (C, 2), its length, and the signed distance to the circle's boundary (negative inside).
 
@@ -73,8 +85,9 @@ def circle_distances(points: np.ndarray, centres: np.ndarray, radii: np.ndarray
     return delta, norm, norm - radii[None, :]
 
 
-def rectangle_distances(points: np.ndarray, centres: np.ndarray, half: np.ndarray, cos: np.ndarray,
-                        sin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def rectangle_distances(
+    points: np.ndarray, centres: np.ndarray, half: np.ndarray, cos: np.ndarray, sin: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(local_x, local_y, qx, qy, dist), each (P, R): each point (P, 2) in each rectangle's own frame
     (centres (R, 2), half sizes (R, 2), cos and sin of the yaws (R,)), how far beyond its half sizes
     it lies (negative inside), and the signed distance to its boundary (negative inside)."""
@@ -101,10 +114,10 @@ def _circles(points: np.ndarray, obstacles: ObstacleArrays) -> tuple[np.ndarray,
     return circle_distances(points, obstacles.circle_xy, obstacles.circle_r)
 
 
-def _rectangles(points: np.ndarray, obstacles: ObstacleArrays
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    return rectangle_distances(points, obstacles.rect_xy, obstacles.rect_half, obstacles.rect_cos,
-                               obstacles.rect_sin)
+def _rectangles(
+    points: np.ndarray, obstacles: ObstacleArrays
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    return rectangle_distances(points, obstacles.rect_xy, obstacles.rect_half, obstacles.rect_cos, obstacles.rect_sin)
 
 
 def obstacle_distance(points: np.ndarray, obstacles: ObstacleArrays) -> np.ndarray:
@@ -125,8 +138,7 @@ def wall_distance(points: np.ndarray, size: tuple[float, float]) -> np.ndarray:
     return np.minimum.reduce(wall_gaps(points[:, 0], points[:, 1], size))
 
 
-def clearance(points: np.ndarray, radius: float, obstacles: ObstacleArrays,
-              size: tuple[float, float]) -> np.ndarray:
+def clearance(points: np.ndarray, radius: float, obstacles: ObstacleArrays, size: tuple[float, float]) -> np.ndarray:
     """Free space (m) between a disc of ``radius`` at each point and anything solid; ≤ 0 is contact."""
     return np.minimum(obstacle_distance(points, obstacles), wall_distance(points, size)) - radius
 
@@ -135,8 +147,9 @@ def clearance(points: np.ndarray, radius: float, obstacles: ObstacleArrays,
 CONTACT_KINDS = ("circle", "rectangle_edge", "rectangle_corner", "wall")
 
 
-def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[float, float]
-                    ) -> tuple[np.ndarray, np.ndarray]:
+def nearest_contact(
+    points: np.ndarray, obstacles: ObstacleArrays, size: tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray]:
     """The nearest solid point to each point (P, 2), and what it belongs to.
 
     Returns ``(kind, xy)``: ``kind`` (P,) indexes CONTACT_KINDS, ``xy`` (P, 2) is the nearest point
@@ -170,8 +183,9 @@ def nearest_contact(points: np.ndarray, obstacles: ObstacleArrays, size: tuple[f
         near = obstacles.rect_xy[j] + np.column_stack([cj * near_x - sj * near_y, sj * near_x + cj * near_y])
         better = d < best
         best = np.where(better, d, best)
-        kind[better] = np.where(corner, CONTACT_KINDS.index("rectangle_corner"),
-                                CONTACT_KINDS.index("rectangle_edge"))[better]
+        kind[better] = np.where(corner, CONTACT_KINDS.index("rectangle_corner"), CONTACT_KINDS.index("rectangle_edge"))[
+            better
+        ]
         xy[better] = near[better]
     gaps = np.column_stack(wall_gaps(points[:, 0], points[:, 1], size))
     closer = gaps.min(axis=1) < best

@@ -64,14 +64,22 @@ class Rectangle:
     type: str = field(default="rectangle", init=False)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"type": "rectangle", "x": self.x, "y": self.y, "width": self.width,
-                "height": self.height, "yaw": self.yaw}
+        return {
+            "type": "rectangle",
+            "x": self.x,
+            "y": self.y,
+            "width": self.width,
+            "height": self.height,
+            "yaw": self.yaw,
+        }
 
     def corners(self) -> list[tuple[float, float]]:
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         hw, hh = self.width / 2, self.height / 2
-        return [(self.x + c * dx - s * dy, self.y + s * dx + c * dy)
-                for dx, dy in ((-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh))]
+        return [
+            (self.x + c * dx - s * dy, self.y + s * dx + c * dy)
+            for dx, dy in ((-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh))
+        ]
 
 
 Obstacle = Circle | Rectangle
@@ -84,24 +92,20 @@ def obstacle_from_dict(data: Mapping[str, Any], index: int = 0) -> Obstacle:
     """Parse one obstacle entry; errors name ``obstacles[index]``, the key and the value."""
     where = f"obstacles[{index}]"
     if not isinstance(data, Mapping):
-        raise LayoutError(f"{where}: expected a mapping like {{type: circle, x: .., y: .., "
-                          f"radius: ..}}, got {data!r}")
+        raise LayoutError(f"{where}: expected a mapping like {{type: circle, x: .., y: .., radius: ..}}, got {data!r}")
     kind = data.get("type")
     if kind not in _FIELDS:
-        raise LayoutError(f"{where}.type: {kind!r} is not an obstacle type; allowed: "
-                          f"{sorted(_FIELDS)}")
+        raise LayoutError(f"{where}.type: {kind!r} is not an obstacle type; allowed: {sorted(_FIELDS)}")
     allowed = {"type", *_FIELDS[kind], *_OPTIONAL[kind]}
     unknown = sorted(set(data) - allowed)
     if unknown:
-        raise LayoutError(f"{where}: unknown field(s) {unknown} for a {kind}; allowed: "
-                          f"{sorted(allowed)}")
+        raise LayoutError(f"{where}: unknown field(s) {unknown} for a {kind}; allowed: {sorted(allowed)}")
     values: dict[str, float] = {}
     for key in (*_FIELDS[kind], *_OPTIONAL[kind]):
         if key not in data:
             if key in _OPTIONAL[kind]:
                 continue
-            raise LayoutError(f"{where}: missing field {key!r} for a {kind} "
-                              f"(needs {list(_FIELDS[kind])})")
+            raise LayoutError(f"{where}: missing field {key!r} for a {kind} (needs {list(_FIELDS[kind])})")
         value = data[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise LayoutError(f"{where}.{key}: {value!r} is not a finite number")
@@ -132,8 +136,7 @@ class Layout:
         return [o for o in self.obstacles if isinstance(o, Rectangle)]
 
     def to_dict(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"name": self.name,
-                               "obstacles": [o.to_dict() for o in self.obstacles]}
+        out: dict[str, Any] = {"name": self.name, "obstacles": [o.to_dict() for o in self.obstacles]}
         if self.goal is not None:
             out["goal"] = list(self.goal)
         if self.min_gap is not None:
@@ -194,8 +197,14 @@ def layout_from_dict(data: Mapping[str, Any], name: str | None = None) -> Layout
     if starts is not None:
         starts = tuple(_pose(s, f"starts[{i}]") for i, s in enumerate(starts))
     layout_name = canonical_name(name or data.get("name") or "LAYOUT")
-    return Layout(name=layout_name, obstacles=obstacles, goal=goal, min_gap=min_gap,
-                  starts=starts, source=_plain(data["source"]) if data.get("source") else None)
+    return Layout(
+        name=layout_name,
+        obstacles=obstacles,
+        goal=goal,
+        min_gap=min_gap,
+        starts=starts,
+        source=_plain(data["source"]) if data.get("source") else None,
+    )
 
 
 def _pair(value: Any, key: str) -> tuple[float, float]:

@@ -98,8 +98,13 @@ def _jitter(src: Obstacle, noise: np.ndarray, p: dict[str, Any]) -> Obstacle:
     y = src.y + p["sigma_y"] * noise[1]
     if isinstance(src, Circle):
         return Circle(float(x), float(y), float(src.radius + p["sigma_r"] * noise[2]))
-    return Rectangle(float(x), float(y), float(src.width + p["sigma_r"] * noise[2]),
-                     float(src.height + p["sigma_r"] * noise[3]), src.yaw)
+    return Rectangle(
+        float(x),
+        float(y),
+        float(src.width + p["sigma_r"] * noise[2]),
+        float(src.height + p["sigma_r"] * noise[3]),
+        src.yaw,
+    )
 
 
 def _reason(candidate: Obstacle, placer: Placer, p: dict[str, Any]) -> str | None:
@@ -114,8 +119,14 @@ class _Stuck(Exception):
     """One obstacle found no valid draw within mutation.max_attempts."""
 
 
-def _algorithm2(parent: Layout, rng: np.random.Generator, p: dict[str, Any], size: Sequence[float],
-                goal: Sequence[float], goal_clearance: float) -> tuple[list[Obstacle], dict[str, Any]]:
+def _algorithm2(
+    parent: Layout,
+    rng: np.random.Generator,
+    p: dict[str, Any],
+    size: Sequence[float],
+    goal: Sequence[float],
+    goal_clearance: float,
+) -> tuple[list[Obstacle], dict[str, Any]]:
     """One run of Algorithm 2 lines 4-10 on ``rng``; raises _Stuck naming the obstacle that failed."""
     n_parent = len(parent.obstacles)
     # Normal draws are scaled, not drawn with sigma, so that sigma = 0 still consumes the stream.
@@ -140,29 +151,46 @@ def _algorithm2(parent: Layout, rng: np.random.Generator, p: dict[str, Any], siz
         why = _reason(candidate, placer, p)
         while why is not None:
             if tries >= p["max_attempts"]:
-                raise _Stuck(f"obstacle {k} of {n} (a jittered copy of {parent.name} "
-                             f"obstacles[{src_index}] {src.to_dict()}) still {why} after {tries} draws")
+                raise _Stuck(
+                    f"obstacle {k} of {n} (a jittered copy of {parent.name} "
+                    f"obstacles[{src_index}] {src.to_dict()}) still {why} after {tries} draws"
+                )
             candidate = _jitter(src, rng.standard_normal(4), p)
             tries += 1
             why = _reason(candidate, placer, p)
         placer.add(candidate)
         attempts.append(tries)
-    info = {"count_change": delta, "n": n, "duplicated": duplicated, "dropped": dropped,
-            "attempts": attempts, "attempts_total": int(sum(attempts))}
+    info = {
+        "count_change": delta,
+        "n": n,
+        "duplicated": duplicated,
+        "dropped": dropped,
+        "attempts": attempts,
+        "attempts_total": int(sum(attempts)),
+    }
     return placer.obstacles, info
 
 
-def mutate_layout(parent: Layout, seed: int, mutation_cfg: Any, name: str,
-                  size: Sequence[float] = (2.0, 2.0), goal: Sequence[float] = (1.0, 1.0),
-                  goal_radius: float = 0.1, robot_radius: float = 0.035) -> Layout:
+def mutate_layout(
+    parent: Layout,
+    seed: int,
+    mutation_cfg: Any,
+    name: str,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+) -> Layout:
     """Algorithm 2 once: a new layout named ``name`` from ``parent`` (see the module docstring)."""
     p = _params(mutation_cfg)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise LayoutError(f"seed: {seed!r} must be an integer (the mutation seed)")
     n_parent = len(parent.obstacles)
     if n_parent == 0:
-        raise LayoutError(f"layout {parent.name}: Algorithm 2 duplicates or drops the parent's "
-                          f"obstacles, and it has none; mutate a layout with obstacles")
+        raise LayoutError(
+            f"layout {parent.name}: Algorithm 2 duplicates or drops the parent's "
+            f"obstacles, and it has none; mutate a layout with obstacles"
+        )
     g = parent.goal if parent.goal is not None else goal
     failures: list[str] = []
     for restart in range(p["restarts"] + 1):
@@ -178,15 +206,39 @@ def mutate_layout(parent: Layout, seed: int, mutation_cfg: Any, name: str,
             f"Algorithm 2 ({parent.name} -> {canonical_name(name)}, seed {seed}): no valid layout in "
             f"{p['restarts'] + 1} run(s) (mutation.restarts={p['restarts']}, each obstacle redrawn up "
             f"to mutation.max_attempts={p['max_attempts']} times); lower mutation.sigma_n/sigma_x/"
-            f"sigma_y/sigma_r or raise mutation.max_attempts / mutation.restarts. Last: {failures[-1]}")
-    source = {"kind": "mutation", "parent": parent.name, "seed": int(seed),
-              "sigma_n": p["sigma_n"], "sigma_x": p["sigma_x"], "sigma_y": p["sigma_y"],
-              "sigma_r": p["sigma_r"], "max_attempts": p["max_attempts"], "min_gap": p["min_gap"],
-              "min_size": p["min_size"], "restarts_used": restart, "n_parent": n_parent, **info}
+            f"sigma_y/sigma_r or raise mutation.max_attempts / mutation.restarts. Last: {failures[-1]}"
+        )
+    source = {
+        "kind": "mutation",
+        "parent": parent.name,
+        "seed": int(seed),
+        "sigma_n": p["sigma_n"],
+        "sigma_x": p["sigma_x"],
+        "sigma_y": p["sigma_y"],
+        "sigma_r": p["sigma_r"],
+        "max_attempts": p["max_attempts"],
+        "min_gap": p["min_gap"],
+        "min_size": p["min_size"],
+        "restarts_used": restart,
+        "n_parent": n_parent,
+        **info,
+    }
     n, attempts = info["n"], info["attempts"]
-    layout = Layout(name=canonical_name(name), obstacles=tuple(obstacles), goal=parent.goal,
-                    min_gap=p["min_gap"] if p["min_gap"] > 0 else None, source=source)
+    layout = Layout(
+        name=canonical_name(name),
+        obstacles=tuple(obstacles),
+        goal=parent.goal,
+        min_gap=p["min_gap"] if p["min_gap"] > 0 else None,
+        source=source,
+    )
     check_layout(layout, size, goal, goal_radius, robot_radius)  # by construction; never trust alone
-    log.info("Algorithm 2: %s -> %s (seed %d): %d -> %d obstacles, %d draws",
-             parent.name, layout.name, seed, n_parent, n, sum(attempts))
+    log.info(
+        "Algorithm 2: %s -> %s (seed %d): %d -> %d obstacles, %d draws",
+        parent.name,
+        layout.name,
+        seed,
+        n_parent,
+        n,
+        sum(attempts),
+    )
     return layout

@@ -28,16 +28,17 @@ from fbcl.layouts.model import Layout, LayoutError, canonical_name, is_layout_fi
 # The obstacles config keys (fbcl.config.obstacles.ObstaclesConfig); a layout file may use the same.
 _CONFIG_KEYS = ("name", "file", "obstacles", "generator", "goal", "min_gap", "starts", "source")
 
-DEFAULT_ARENA: dict[str, Any] = {"size": (2.0, 2.0), "goal": (1.0, 1.0), "goal_radius": 0.1,
-                                 "robot_radius": 0.035}
+DEFAULT_ARENA: dict[str, Any] = {"size": (2.0, 2.0), "goal": (1.0, 1.0), "goal_radius": 0.1, "robot_radius": 0.035}
 
 
 def arena_params(cfg: Any) -> dict[str, Any]:
     """``size``, ``goal``, ``goal_radius`` and ``robot_radius`` of a full config, for the checks."""
-    return {"size": tuple(float(v) for v in cfg.world.size),
-            "goal": tuple(float(v) for v in cfg.world.goal),
-            "goal_radius": float(cfg.world.goal_radius),
-            "robot_radius": float(cfg.robot.diameter) / 2}
+    return {
+        "size": tuple(float(v) for v in cfg.world.size),
+        "goal": tuple(float(v) for v in cfg.world.goal),
+        "goal_radius": float(cfg.world.goal_radius),
+        "robot_radius": float(cfg.robot.diameter) / 2,
+    }
 
 
 def _plain(node: Any) -> dict[str, Any]:
@@ -73,9 +74,11 @@ def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
     known = available_layouts()
     path = known.get(canonical_name(ref))
     if path is None:
-        raise LayoutError(f"layout {ref!r} is not in {obstacles_dir()}; available: "
-                          f"{[n.lower() for n in known]} (or give a layout file path: an entry "
-                          f"with '/' or ending in .yaml)")
+        raise LayoutError(
+            f"layout {ref!r} is not in {obstacles_dir()}; available: "
+            f"{[n.lower() for n in known]} (or give a layout file path: an entry "
+            f"with '/' or ending in .yaml)"
+        )
     data = yaml.safe_load(path.read_text()) or {}
     data.setdefault("name", path.stem)
     try:
@@ -84,8 +87,9 @@ def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
         raise LayoutError(f"{path.name}: {exc}") from None
 
 
-def generate(generator: Any, name: str, goal: Sequence[float] | None = None,
-             starts: Sequence[Sequence[float]] | None = None) -> Layout:
+def generate(
+    generator: Any, name: str, goal: Sequence[float] | None = None, starts: Sequence[Sequence[float]] | None = None
+) -> Layout:
     """:func:`fbcl.layouts.generators.generate` with a ``base`` reference resolved by
     :func:`resolve_layout_ref` (checked against the default arena)."""
     return _generate(generator, name, goal, starts, resolve_ref=resolve_layout_ref)
@@ -130,30 +134,40 @@ def _build(data: Mapping[str, Any], check: bool, **arena: Any) -> Layout:
         generator = data.get("generator")
         if generator:
             if data.get("obstacles"):
-                raise LayoutError(f"obstacles ({name}): give either an explicit 'obstacles' list or a "
-                                  f"'generator', not both")
+                raise LayoutError(
+                    f"obstacles ({name}): give either an explicit 'obstacles' list or a 'generator', not both"
+                )
             if data.get("source"):
-                raise LayoutError(f"obstacles ({name}): a generated layout records its own 'source'; "
-                                  f"remove the 'source' key")
+                raise LayoutError(
+                    f"obstacles ({name}): a generated layout records its own 'source'; remove the 'source' key"
+                )
             layout = generate(generator, name=name, goal=data.get("goal"), starts=data.get("starts"))
             if data.get("min_gap") is not None:  # a declared gap overrides the generator's own
                 layout = layout_from_dict({**layout.to_dict(), "min_gap": data["min_gap"]})
         else:
-            explicit = {k: data.get(k) for k in ("name", "obstacles", "goal", "min_gap", "starts", "source")
-                        if data.get(k) is not None}
+            explicit = {
+                k: data.get(k)
+                for k in ("name", "obstacles", "goal", "min_gap", "starts", "source")
+                if data.get(k) is not None
+            }
             layout = layout_from_dict(explicit)
     if check:
         check_layout(layout, **{**DEFAULT_ARENA, **arena})
     return layout
 
 
-def layout_from_config(node: Any, *, check: bool = True, size: Sequence[float] = (2.0, 2.0),
-                       goal: Sequence[float] = (1.0, 1.0), goal_radius: float = 0.1,
-                       robot_radius: float = 0.035) -> Layout:
+def layout_from_config(
+    node: Any,
+    *,
+    check: bool = True,
+    size: Sequence[float] = (2.0, 2.0),
+    goal: Sequence[float] = (1.0, 1.0),
+    goal_radius: float = 0.1,
+    robot_radius: float = 0.035,
+) -> Layout:
     """The layout an ``obstacles`` config names: a file, a generator, or an explicit list.
 
     Checked (:func:`fbcl.layouts.checks.check_layout`) against the arena given here; pass
     ``**arena_params(cfg)`` to check against the configured world and robot.
     """
-    return _build(_plain(node), check, size=size, goal=goal, goal_radius=goal_radius,
-                  robot_radius=robot_radius)
+    return _build(_plain(node), check, size=size, goal=goal, goal_radius=goal_radius, robot_radius=robot_radius)

@@ -34,13 +34,22 @@ from typing import Any
 
 import numpy as np
 
-from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.config.validation import nonempty_suite
+from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.layouts.model import Layout, LayoutError
 from fbcl.layouts.resolve import available_layouts, obstacles_dir, resolve_layout_ref
 
-__all__ = ["BLOCKED_RULES", "available_layouts", "load_suite", "moved_starts", "obstacles_dir",
-           "protocol_starts", "resolve_layout_ref", "suite_entries", "validation_starts"]
+__all__ = [
+    "BLOCKED_RULES",
+    "available_layouts",
+    "load_suite",
+    "moved_starts",
+    "obstacles_dir",
+    "protocol_starts",
+    "resolve_layout_ref",
+    "suite_entries",
+    "validation_starts",
+]
 
 BLOCKED_RULES = ("nearest_free", "error")
 _PERIMETER_STEP = 0.001  # m, resolution of the nearest_free search
@@ -64,8 +73,10 @@ def load_suite(validation_cfg: Any, check: bool = True, **arena: Any) -> list[La
     names = [lay.name for lay in layouts]
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
-        raise LayoutError(f"validation.envs: layout name(s) {dupes} appear more than once in {names}; "
-                          f"each layout of a suite needs its own name (its metric key)")
+        raise LayoutError(
+            f"validation.envs: layout name(s) {dupes} appear more than once in {names}; "
+            f"each layout of a suite needs its own name (its metric key)"
+        )
     return layouts
 
 
@@ -82,19 +93,27 @@ def _protocol(validation_cfg: Any, robot_radius: float, size: Sequence[float]) -
     if isinstance(per_side, bool) or not isinstance(per_side, int) or per_side < 1:
         raise LayoutError(f"validation.starts.per_side: {per_side!r} must be an integer >= 1")
     if not robot_radius < inset < min(w, h) / 2:
-        raise LayoutError(f"validation.starts.inset: {inset} m must lie between the robot radius "
-                          f"{robot_radius} m and half the arena ({min(w, h) / 2} m)")
+        raise LayoutError(
+            f"validation.starts.inset: {inset} m must lie between the robot radius "
+            f"{robot_radius} m and half the arena ({min(w, h) / 2} m)"
+        )
     if clearance < 0:
         raise LayoutError(f"validation.starts.clearance: {clearance} m must be >= 0")
     if rule not in BLOCKED_RULES:
         raise LayoutError(f"validation.starts.blocked_rule: {rule!r}; allowed: {list(BLOCKED_RULES)}")
-    if max_starts is not None and (isinstance(max_starts, bool) or not isinstance(max_starts, int)
-                                   or max_starts < 1):
+    if max_starts is not None and (isinstance(max_starts, bool) or not isinstance(max_starts, int) or max_starts < 1):
         raise LayoutError(f"validation.max_starts: {max_starts!r} must be null or an integer >= 1")
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise LayoutError(f"validation.seed: {seed!r} must be an integer")
-    return {"per_side": per_side, "inset": inset, "clearance": clearance, "rule": rule,
-            "max_starts": max_starts, "seed": seed, "size": (w, h)}
+    return {
+        "per_side": per_side,
+        "inset": inset,
+        "clearance": clearance,
+        "rule": rule,
+        "max_starts": max_starts,
+        "seed": seed,
+        "size": (w, h),
+    }
 
 
 def _square(inset: float, size: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
@@ -129,8 +148,13 @@ def protocol_starts(validation_cfg: Any, size: Sequence[float] = (2.0, 2.0)) -> 
     return np.column_stack([xy, headings]), s
 
 
-def validation_starts(validation_cfg: Any, layout: Layout, robot_radius: float,
-                      size: Sequence[float] = (2.0, 2.0), use_layout_starts: bool = True) -> np.ndarray:
+def validation_starts(
+    validation_cfg: Any,
+    layout: Layout,
+    robot_radius: float,
+    size: Sequence[float] = (2.0, 2.0),
+    use_layout_starts: bool = True,
+) -> np.ndarray:
     """Start poses (n, 3) [x m, y m, heading rad] of ``layout`` under the suite's start protocol.
 
     See the module docstring for the order, the headings and the blocked-start rule. Deterministic
@@ -143,25 +167,31 @@ def validation_starts(validation_cfg: Any, layout: Layout, robot_radius: float,
         free = clearance(poses[:, :2], robot_radius, arrays, p["size"])
         bad = np.nonzero(free <= 0)[0]
         if bad.size:
-            raise LayoutError(f"layout {layout.name}: starts {bad.tolist()} put the robot inside or "
-                              f"touching an obstacle or wall (clearance {free[bad].round(4).tolist()} m)")
+            raise LayoutError(
+                f"layout {layout.name}: starts {bad.tolist()} put the robot inside or "
+                f"touching an obstacle or wall (clearance {free[bad].round(4).tolist()} m)"
+            )
         return poses[: p["max_starts"]] if p["max_starts"] else poses
     poses, s = protocol_starts(validation_cfg, size)
     free = clearance(poses[:, :2], robot_radius, arrays, p["size"])
     blocked = np.nonzero(free < p["clearance"])[0]
     if blocked.size and p["rule"] == "error":
-        raise LayoutError(f"layout {layout.name}: validation starts {blocked.tolist()} have less than "
-                          f"validation.starts.clearance={p['clearance']} m free space "
-                          f"(blocked_rule=error; use nearest_free to move them)")
+        raise LayoutError(
+            f"layout {layout.name}: validation starts {blocked.tolist()} have less than "
+            f"validation.starts.clearance={p['clearance']} m free space "
+            f"(blocked_rule=error; use nearest_free to move them)"
+        )
     if blocked.size:
         corners, sides = _square(p["inset"], p["size"])
         total = float(sides.sum())
         grid = np.arange(0.0, total, _PERIMETER_STEP)
         ok = clearance(_perimeter_point(grid, corners, sides), robot_radius, arrays, p["size"]) >= p["clearance"]
         if not ok.any():
-            raise LayoutError(f"layout {layout.name}: no point of the start square (inset "
-                              f"{p['inset']} m) has {p['clearance']} m clearance for the robot; "
-                              f"every validation start is blocked")
+            raise LayoutError(
+                f"layout {layout.name}: no point of the start square (inset "
+                f"{p['inset']} m) has {p['clearance']} m clearance for the robot; "
+                f"every validation start is blocked"
+            )
         free_s = grid[ok]
         for k in blocked:
             forward = np.mod(free_s - s[k], total)  # clockwise distance
@@ -174,8 +204,9 @@ def validation_starts(validation_cfg: Any, layout: Layout, robot_radius: float,
     return poses
 
 
-def moved_starts(validation_cfg: Any, layout: Layout, robot_radius: float,
-                 size: Sequence[float] = (2.0, 2.0)) -> np.ndarray:
+def moved_starts(
+    validation_cfg: Any, layout: Layout, robot_radius: float, size: Sequence[float] = (2.0, 2.0)
+) -> np.ndarray:
     """Indices of the protocol starts the blocked-start rule moved for this layout."""
     base, _ = protocol_starts(validation_cfg, size)
     moved = validation_starts(validation_cfg, layout, robot_radius, size, use_layout_starts=False)

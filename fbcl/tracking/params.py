@@ -5,8 +5,9 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
@@ -142,8 +143,9 @@ def config_hash(cfg: Any, exclude: Iterable[str] = HASH_EXCLUDE) -> str:
     return hash_of(resolved_container(cfg), exclude)
 
 
-def hash_of(container: Mapping[str, Any], exclude: Iterable[str] = HASH_EXCLUDE,
-            defaults: Mapping[str, Any] | None = None) -> str:
+def hash_of(
+    container: Mapping[str, Any], exclude: Iterable[str] = HASH_EXCLUDE, defaults: Mapping[str, Any] | None = None
+) -> str:
     """``config_hash`` of an already resolved container.
 
     It hashes the schema version and the dot keys whose values differ from the typed schema's
@@ -160,6 +162,7 @@ def hash_of(container: Mapping[str, Any], exclude: Iterable[str] = HASH_EXCLUDE,
     changed.update({k: "<absent>" for k in base if k not in flat})
     prefixes = tuple(exclude)
     kept = {k: v for k, v in changed.items() if not any(k == p or k.startswith(p + ".") for p in prefixes)}
-    text = json.dumps({"schema": SCHEMA_VERSION, "changed": kept}, sort_keys=True, separators=(",", ":"),
-                      allow_nan=True, default=str)
+    text = json.dumps(
+        {"schema": SCHEMA_VERSION, "changed": kept}, sort_keys=True, separators=(",", ":"), allow_nan=True, default=str
+    )
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]

@@ -9,9 +9,10 @@ from __future__ import annotations
 import logging
 import os
 import shlex
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterable, Mapping
+from typing import TYPE_CHECKING, Any
 from urllib.parse import urlparse
 
 from omegaconf import DictConfig, OmegaConf
@@ -70,7 +71,7 @@ def logger_config(cfg: Any = None) -> LoggerConfig:
 def _sqlite_path(uri: str) -> Path | None:
     if not uri.startswith("sqlite:///"):
         return None
-    return Path(uri[len("sqlite:///"):])
+    return Path(uri[len("sqlite:///") :])
 
 
 def _sqlite_uri(path: Path) -> str:
@@ -97,8 +98,10 @@ def resolve_tracking_uri(cfg: Any = None) -> str:
     if scheme in ("", "file"):
         if uri.endswith(".db") and scheme == "":
             return _sqlite_uri(Path(uri))  # a bare path to a SQLite file
-        raise ConfigError(f"{key}: {uri!r} is a file store directory, which current MLflow refuses; "
-                          f"use a SQLite file (sqlite:///path/to/mlflow.db) or a server (http://host:5000)")
+        raise ConfigError(
+            f"{key}: {uri!r} is a file store directory, which current MLflow refuses; "
+            f"use a SQLite file (sqlite:///path/to/mlflow.db) or a server (http://host:5000)"
+        )
     return uri
 
 
@@ -115,7 +118,7 @@ def artifact_location(uri: str, cfg: Any = None) -> str | None:
     return None
 
 
-def client_for(uri: str) -> "MlflowClient":
+def client_for(uri: str) -> MlflowClient:
     from mlflow import MlflowClient
 
     sqlite = _sqlite_path(uri)
@@ -124,7 +127,7 @@ def client_for(uri: str) -> "MlflowClient":
     return MlflowClient(tracking_uri=uri)
 
 
-def ensure_experiment(client: "MlflowClient", name: str, location: str | None) -> str:
+def ensure_experiment(client: MlflowClient, name: str, location: str | None) -> str:
     """The id of experiment ``name``, created with ``location`` as its artifact root if missing."""
     from mlflow.exceptions import MlflowException
 
@@ -137,9 +140,11 @@ def ensure_experiment(client: "MlflowClient", name: str, location: str | None) -
             if exp is None:
                 raise
     if exp.lifecycle_stage == "deleted":
-        raise ConfigError(f"logger.experiment: experiment {name!r} is deleted in the MLflow store; "
-                          f"restore it (mlflow experiments restore --experiment-id {exp.experiment_id}) "
-                          f"or choose another name")
+        raise ConfigError(
+            f"logger.experiment: experiment {name!r} is deleted in the MLflow store; "
+            f"restore it (mlflow experiments restore --experiment-id {exp.experiment_id}) "
+            f"or choose another name"
+        )
     return exp.experiment_id
 
 
@@ -154,7 +159,7 @@ def tag_filter(tags: Mapping[str, str]) -> str:
 @dataclass
 class _Store:
     uri: str
-    client: "MlflowClient"
+    client: MlflowClient
     experiment_id: str
 
 
@@ -174,22 +179,37 @@ def _existing_store(cfg: Any) -> _Store | None:
     return _Store(uri, client, exp.experiment_id)
 
 
-def search(client: "MlflowClient", experiment_id: str, tags: Mapping[str, str],
-           statuses: Iterable[str] | None = None, exclude_statuses: Iterable[str] = (),
-           max_results: int = 100, oldest_first: bool = False) -> list["Run"]:
+def search(
+    client: MlflowClient,
+    experiment_id: str,
+    tags: Mapping[str, str],
+    statuses: Iterable[str] | None = None,
+    exclude_statuses: Iterable[str] = (),
+    max_results: int = 100,
+    oldest_first: bool = False,
+) -> list[Run]:
     parts = [tag_filter(tags)] if tags else []
     parts += [f"attributes.status != '{s}'" for s in exclude_statuses]
-    runs = client.search_runs([experiment_id], filter_string=" and ".join(parts),
-                              order_by=[f"attributes.start_time {'ASC' if oldest_first else 'DESC'}"],
-                              max_results=max_results)
+    runs = client.search_runs(
+        [experiment_id],
+        filter_string=" and ".join(parts),
+        order_by=[f"attributes.start_time {'ASC' if oldest_first else 'DESC'}"],
+        max_results=max_results,
+    )
     if statuses is not None:
         wanted = set(statuses)
         runs = [r for r in runs if r.info.status in wanted]
     return list(runs)
 
 
-def find_runs(config_hash: str | None = None, command: str | None = None, *, cfg: Any = None,
-              statuses: Iterable[str] | None = None, max_results: int = 100) -> list["Run"]:
+def find_runs(
+    config_hash: str | None = None,
+    command: str | None = None,
+    *,
+    cfg: Any = None,
+    statuses: Iterable[str] | None = None,
+    max_results: int = 100,
+) -> list[Run]:
     """Runs of the configured experiment with that config hash and command, newest first."""
     store = _existing_store(cfg)
     if store is None:
@@ -208,9 +228,13 @@ def find_resumable_run(config_hash: str, command: str, cfg: Any = None) -> str |
     store = _existing_store(cfg)
     if store is None:
         return None
-    runs = search(store.client, store.experiment_id,
-                  {TAG_CONFIG_HASH: config_hash, TAG_COMMAND: command},
-                  exclude_statuses=("FINISHED",), max_results=1)
+    runs = search(
+        store.client,
+        store.experiment_id,
+        {TAG_CONFIG_HASH: config_hash, TAG_COMMAND: command},
+        exclude_statuses=("FINISHED",),
+        max_results=1,
+    )
     return runs[0].info.run_id if runs else None
 
 

@@ -19,9 +19,10 @@ import subprocess
 import tempfile
 import threading
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any
 from urllib.parse import urlparse
 from urllib.request import url2pathname
 
@@ -30,9 +31,24 @@ from omegaconf import OmegaConf
 from fbcl.errors import ConfigError
 from fbcl.tracking.params import MAX_PARAM_VALUE, _plain, hash_of, params_of, resolved_container
 from fbcl.tracking.store import (
-    TAG_COMMAND, TAG_CONFIG_HASH, TAG_CURRICULUM, TAG_ERROR, TAG_GIT_COMMIT, TAG_OUTPUT_DIR, TAG_PARENT,
-    TAG_RESUMES, TAG_ROLE, TAG_RUN_NAME, TAG_SWEEP_DIR, artifact_location, client_for, ensure_experiment,
-    logger_config, resolve_tracking_uri, search, ui_command,
+    TAG_COMMAND,
+    TAG_CONFIG_HASH,
+    TAG_CURRICULUM,
+    TAG_ERROR,
+    TAG_GIT_COMMIT,
+    TAG_OUTPUT_DIR,
+    TAG_PARENT,
+    TAG_RESUMES,
+    TAG_ROLE,
+    TAG_RUN_NAME,
+    TAG_SWEEP_DIR,
+    artifact_location,
+    client_for,
+    ensure_experiment,
+    logger_config,
+    resolve_tracking_uri,
+    search,
+    ui_command,
 )
 
 if TYPE_CHECKING:
@@ -51,8 +67,9 @@ def git_commit() -> str:
     """HEAD of the fbcl checkout this code runs from, or "unknown" (an installed wheel, no git)."""
     repo = Path(__file__).resolve().parents[2]
     try:
-        top = subprocess.run(["git", "-C", str(repo), "rev-parse", "--show-toplevel", "HEAD"],
-                             capture_output=True, text=True, timeout=10)
+        top = subprocess.run(
+            ["git", "-C", str(repo), "rev-parse", "--show-toplevel", "HEAD"], capture_output=True, text=True, timeout=10
+        )
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     lines = top.stdout.split()
@@ -85,8 +102,13 @@ def hydra_job() -> HydraJob | None:
         cwd = Path(hc.runtime.cwd) if hc.runtime.cwd else Path.cwd()
         # the sweep dir is relative to where the sweep was launched (not a job's cwd if chdir=true)
         sweep_dir = str((cwd / str(hc.sweep.dir)).resolve()) if multirun else None
-        return HydraJob(multirun=multirun, output_dir=hc.runtime.output_dir, sweep_dir=sweep_dir,
-                        overrides=list(hc.overrides.task or []), hydra_subdir=hc.output_subdir)
+        return HydraJob(
+            multirun=multirun,
+            output_dir=hc.runtime.output_dir,
+            sweep_dir=sweep_dir,
+            overrides=list(hc.overrides.task or []),
+            hydra_subdir=hc.output_subdir,
+        )
     except Exception as exc:  # a half-set HydraConfig (compose API): run as outside Hydra
         log.debug("HydraConfig unusable for tracking: %s", exc)
         return None
@@ -127,9 +149,17 @@ class Tracker:
     local file) and ``run_id`` is None.
     """
 
-    def __init__(self, cfg: Any, command: str, *, resume: bool | None = None,
-                 parent_run_id: str | None = None, run_name: str | None = None,
-                 output_dir: str | Path | None = None, tags: Mapping[str, Any] | None = None) -> None:
+    def __init__(
+        self,
+        cfg: Any,
+        command: str,
+        *,
+        resume: bool | None = None,
+        parent_run_id: str | None = None,
+        run_name: str | None = None,
+        output_dir: str | Path | None = None,
+        tags: Mapping[str, Any] | None = None,
+    ) -> None:
         if not command or not isinstance(command, str):
             raise ConfigError(f"Tracker: command must be a non-empty string, got {command!r}")
         self.cfg = cfg
@@ -166,7 +196,7 @@ class Tracker:
 
     # -- lifecycle ------------------------------------------------------------------------------
 
-    def __enter__(self) -> "Tracker":
+    def __enter__(self) -> Tracker:
         return self.start()
 
     def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> bool:
@@ -180,7 +210,7 @@ class Tracker:
             log.exception("could not end MLflow run %s", self.run_id)
         return False
 
-    def start(self) -> "Tracker":
+    def start(self) -> Tracker:
         if self._state != "new":
             raise RuntimeError("Tracker.start: a Tracker runs once; make a new one for the next job")
         self._state = "running"
@@ -243,8 +273,14 @@ class Tracker:
         except BaseException as exc:
             self.end(*_exit_status(exc))
             raise
-        log.info("MLflow run %r (%s) %s in experiment %r at %s", self.run_name, self.run_id,
-                 "reopened" if self.resumed else "started", self.settings.experiment, uri)
+        log.info(
+            "MLflow run %r (%s) %s in experiment %r at %s",
+            self.run_name,
+            self.run_id,
+            "reopened" if self.resumed else "started",
+            self.settings.experiment,
+            uri,
+        )
         return self
 
     def end(self, status: str = "FINISHED", error: str | None = None) -> str:
@@ -277,8 +313,10 @@ class Tracker:
             if self._sweep_parent is not None:
                 self._update_sweep_parent(client)
         finally:
-            self.ui_command = (f"MLflow run {self.run_id} {status} (experiment {self.settings.experiment!r}): "
-                               + ui_command(self.tracking_uri or "", self.experiment_id, self.run_id))
+            self.ui_command = (
+                f"MLflow run {self.run_id} {status} (experiment {self.settings.experiment!r}): "
+                + ui_command(self.tracking_uri or "", self.experiment_id, self.run_id)
+            )
             log.info("%s", self.ui_command)
         return self.ui_command
 
@@ -301,16 +339,30 @@ class Tracker:
             return Path(job.output_dir)
         return Path.cwd() / "outputs" / "tracker" / label
 
-    def _run_to_reopen(self, client: "MlflowClient", exp_id: str) -> str | None:
+    def _run_to_reopen(self, client: MlflowClient, exp_id: str) -> str | None:
         if self.resume:
-            runs = search(client, exp_id, {TAG_CONFIG_HASH: self.config_hash, TAG_COMMAND: self.command},
-                          exclude_statuses=("FINISHED",), max_results=1)
+            runs = search(
+                client,
+                exp_id,
+                {TAG_CONFIG_HASH: self.config_hash, TAG_COMMAND: self.command},
+                exclude_statuses=("FINISHED",),
+                max_results=1,
+            )
             if runs:
-                log.info("resume=true: reopening %s run %s (status %s, config hash %s)", self.command,
-                         runs[0].info.run_id, runs[0].info.status, self.config_hash)
+                log.info(
+                    "resume=true: reopening %s run %s (status %s, config hash %s)",
+                    self.command,
+                    runs[0].info.run_id,
+                    runs[0].info.status,
+                    self.config_hash,
+                )
                 return runs[0].info.run_id
-            log.info("resume=true: no unfinished %s run with config hash %s in experiment %r; "
-                     "starting a new run", self.command, self.config_hash, self.settings.experiment)
+            log.info(
+                "resume=true: no unfinished %s run with config hash %s in experiment %r; starting a new run",
+                self.command,
+                self.config_hash,
+                self.settings.experiment,
+            )
             return None
         env_run = os.environ.pop("MLFLOW_RUN_ID", None)
         if env_run:  # MLflow's own convention (used once, as MLflow does); start_run would take it anyway
@@ -334,7 +386,7 @@ class Tracker:
         tags.update(self._extra_tags)
         return tags
 
-    def _sweep_parent_id(self, client: "MlflowClient", exp_id: str, sweep_dir: str) -> str:
+    def _sweep_parent_id(self, client: MlflowClient, exp_id: str, sweep_dir: str) -> str:
         """The sweep's parent run, found by its tags or created once.
 
         Jobs may run one after another in this process (basic launcher) or in parallel processes
@@ -345,8 +397,11 @@ class Tracker:
         if found:
             return found[0].info.run_id
         name = f"{self.command} sweep {Path(sweep_dir).parent.name}/{Path(sweep_dir).name}"
-        mine = client.create_run(exp_id, run_name=name, tags={
-            **tags, TAG_GIT_COMMIT: git_commit(), TAG_OUTPUT_DIR: sweep_dir, TAG_RUN_NAME: name}).info.run_id
+        mine = client.create_run(
+            exp_id,
+            run_name=name,
+            tags={**tags, TAG_GIT_COMMIT: git_commit(), TAG_OUTPUT_DIR: sweep_dir, TAG_RUN_NAME: name},
+        ).info.run_id
         # parallel jobs may each have created one: all keep the oldest, the others are deleted
         found = search(client, exp_id, tags, max_results=10, oldest_first=True)
         keep = found[0].info.run_id if found else mine
@@ -356,12 +411,13 @@ class Tracker:
             log.info("MLflow sweep parent run %s for %s", mine, sweep_dir)
         return keep
 
-    def _update_sweep_parent(self, client: "MlflowClient") -> None:
+    def _update_sweep_parent(self, client: MlflowClient) -> None:
         """The parent's status sums its children up: RUNNING while any runs, then FAILED if any
         failed, KILLED if any was killed, else FINISHED."""
         parent = self._sweep_parent
-        statuses = {r.info.status for r in search(client, self.experiment_id or "0", {TAG_PARENT: parent},
-                                                  max_results=5000)}
+        statuses = {
+            r.info.status for r in search(client, self.experiment_id or "0", {TAG_PARENT: parent}, max_results=5000)
+        }
         if statuses & {"RUNNING", "SCHEDULED"}:
             return
         status = next((s for s in ("FAILED", "KILLED") if s in statuses), "FINISHED")
@@ -381,15 +437,14 @@ class Tracker:
             signal.signal(signal.SIGTERM, self._prev_sigterm or signal.SIG_DFL)
             self._sigterm_installed = False
 
-    def _require(self, read_only: bool = False) -> "MlflowClient":
+    def _require(self, read_only: bool = False) -> MlflowClient:
         # reading a run back (artifacts, metric steps) is fine after it ended; logging is not
         ok_state = self._state in (("running", "ended") if read_only else ("running",))
         if not ok_state or self._client is None or self.run_id is None:
-            raise RuntimeError(f"Tracker: no active run ({self._state}); use "
-                               f"`with Tracker(cfg, command) as tracker:`")
+            raise RuntimeError(f"Tracker: no active run ({self._state}); use `with Tracker(cfg, command) as tracker:`")
         return self._client
 
-    def _artifact_exists(self, client: "MlflowClient", artifact_file: str) -> bool:
+    def _artifact_exists(self, client: MlflowClient, artifact_file: str) -> bool:
         parent = str(Path(artifact_file).parent)
         listing = client.list_artifacts(self.run_id, None if parent == "." else parent)
         return any(f.path == artifact_file and not f.is_dir for f in listing)
@@ -409,8 +464,9 @@ class Tracker:
             text = str(value)[:MAX_PARAM_VALUE]
             if key in self._logged_params:
                 if self._logged_params[key] != text:
-                    log.debug("param %s stays %r (now %r): params cannot change in a run",
-                              key, self._logged_params[key], text)
+                    log.debug(
+                        "param %s stays %r (now %r): params cannot change in a run", key, self._logged_params[key], text
+                    )
                 continue
             new.append(Param(key, text))
             self._logged_params[key] = text
@@ -548,16 +604,20 @@ class Tracker:
         import mlflow.artifacts
 
         try:
-            local = mlflow.artifacts.download_artifacts(run_id=self.run_id, artifact_path=path,
-                                                        dst_path=None if dst_path is None else str(dst_path),
-                                                        tracking_uri=self.tracking_uri)
+            local = mlflow.artifacts.download_artifacts(
+                run_id=self.run_id,
+                artifact_path=path,
+                dst_path=None if dst_path is None else str(dst_path),
+                tracking_uri=self.tracking_uri,
+            )
         except Exception as exc:
             raise FileNotFoundError(f"artifact {path!r} of run {self.run_id}: {exc}") from exc
         return Path(local)
 
 
-def resolve_artifact_uri(uri: str | Path, *, cfg: Any = None, key: str = "path",
-                         dst_path: str | Path | None = None) -> Path:
+def resolve_artifact_uri(
+    uri: str | Path, *, cfg: Any = None, key: str = "path", dst_path: str | Path | None = None
+) -> Path:
     """A local file for ``uri``: ``runs:/RUN_ID/PATH`` (or any MLflow artifact URI) is downloaded
     from the tracking store ``cfg`` names; a plain path or ``file:`` URI must exist.
 
@@ -572,14 +632,17 @@ def resolve_artifact_uri(uri: str | Path, *, cfg: Any = None, key: str = "path",
         import mlflow.artifacts
 
         try:
-            local = mlflow.artifacts.download_artifacts(artifact_uri=text, tracking_uri=tracking,
-                                                        dst_path=None if dst_path is None else str(dst_path))
+            local = mlflow.artifacts.download_artifacts(
+                artifact_uri=text, tracking_uri=tracking, dst_path=None if dst_path is None else str(dst_path)
+            )
         except Exception as exc:
             raise ConfigError(f"{key}: cannot fetch {text!r} from the MLflow store {tracking}: {exc}") from None
         return Path(local)
     else:
         path = Path(text).expanduser()
     if not path.exists():
-        raise ConfigError(f"{key}: no such file {text!r} (looked for {path.resolve()}); give an existing "
-                          f"file or an MLflow artifact URI such as runs:/RUN_ID/checkpoints/final.pt")
+        raise ConfigError(
+            f"{key}: no such file {text!r} (looked for {path.resolve()}); give an existing "
+            f"file or an MLflow artifact URI such as runs:/RUN_ID/checkpoints/final.pt"
+        )
     return path

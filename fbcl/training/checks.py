@@ -52,5 +52,12 @@ def check_train_config(cfg: DictConfig) -> TrainSetup:
     every = cfg.logger.train_metrics_every
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ConfigError(f"logger.train_metrics_every: {every!r} must be an integer >= 1 (collector batches)")
-    return TrainSetup(agent=agent, curriculum=curriculum, robot=robot, world=world, suite=suite,
-                      extra_layouts=extra if curriculum.extra_fraction > 0 else [], train_metrics_every=every)
+    return TrainSetup(
+        agent=agent,
+        curriculum=curriculum,
+        robot=robot,
+        world=world,
+        suite=suite,
+        extra_layouts=extra if curriculum.extra_fraction > 0 else [],
+        train_metrics_every=every,
+    )

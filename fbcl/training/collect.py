@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from torchrl.collectors import Collector
@@ -59,8 +60,11 @@ class _MetricsWindow:
     successes: list[bool] = field(default_factory=list)
 
     def flush(self, agent: DQNAgent, stats: RoundStats) -> dict[str, float]:
-        metrics: dict[str, float] = {"train/epsilon": agent.epsilon, "train/lr": agent.learning_rate,
-                                     "train/frames_per_s": stats.frames_per_s}
+        metrics: dict[str, float] = {
+            "train/epsilon": agent.epsilon,
+            "train/lr": agent.learning_rate,
+            "train/frames_per_s": stats.frames_per_s,
+        }
         if self.losses:
             metrics["train/loss"] = float(np.mean(self.losses))
         if self.rewards:
@@ -71,9 +75,18 @@ class _MetricsWindow:
         return metrics
 
 
-def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed: int,
-                on_batch: BatchCallback | None = None, metrics_every: int = 1, log_every_s: float = 10.0,
-                label: str = "train", should_stop: Callable[[], bool] | None = None) -> RoundStats:
+def train_round(
+    agent: DQNAgent,
+    world: World | WorldGroup,
+    frames: int,
+    *,
+    seed: int,
+    on_batch: BatchCallback | None = None,
+    metrics_every: int = 1,
+    log_every_s: float = 10.0,
+    label: str = "train",
+    should_stop: Callable[[], bool] | None = None,
+) -> RoundStats:
     """Collect ``frames`` env frames in ``world`` with ε-greedy exploration, learning as they come.
 
     ``on_batch(metrics, frames)`` gets the training metrics every ``metrics_every`` collector
@@ -88,8 +101,14 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
     try:
         env = stacked_env(world, episode_reward=True)
         env.set_seed(seed)
-        collector = Collector(env, agent.policy, frames_per_batch=per_batch, total_frames=frames,
-                              device=agent.device, auto_register_policy_transforms=False)
+        collector = Collector(
+            env,
+            agent.policy,
+            frames_per_batch=per_batch,
+            total_frames=frames,
+            device=agent.device,
+            auto_register_policy_transforms=False,
+        )
     except BaseException:
         world.close()  # the round owns the world (closed with the env below)
         raise
@@ -121,8 +140,7 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
                 window.successes.extend(c == 1 for c in outcomes)
             stats.wall_s = time.perf_counter() - start
             recent = stats.episode_rewards[-100:]
-            progress.update(batch.numel(), reward=float(np.mean(recent)) if recent else float("nan"),
-                            eps=agent.epsilon)
+            progress.update(batch.numel(), reward=float(np.mean(recent)) if recent else float("nan"), eps=agent.epsilon)
             stop = should_stop is not None and should_stop()
             if on_batch is not None and (window.batches >= metrics_every or stop):
                 on_batch(window.flush(agent, stats), agent.counters.frames)
@@ -136,7 +154,14 @@ def train_round(agent: DQNAgent, world: World | WorldGroup, frames: int, *, seed
         collector.shutdown()
         progress.close()
         env.close()  # closes the world too
-    log.info("%s: %d frames, %d updates, %d episodes (success %.2f) in %.1f s (%.0f frames/s)",
-             label, stats.frames, stats.updates, stats.episodes, stats.train_success_rate,
-             stats.wall_s, stats.frames_per_s)
+    log.info(
+        "%s: %d frames, %d updates, %d episodes (success %.2f) in %.1f s (%.0f frames/s)",
+        label,
+        stats.frames,
+        stats.updates,
+        stats.episodes,
+        stats.train_success_rate,
+        stats.wall_s,
+        stats.frames_per_s,
+    )
     return stats

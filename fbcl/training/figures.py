@@ -7,7 +7,8 @@ trainer logs with ``Tracker.log_figure``.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -52,9 +53,9 @@ def reward_curves(history: Sequence[Any], window: int = 25) -> Figure:
         w = min(window, rewards.size)
         kernel = np.ones(w) / w
         mean = np.convolve(rewards, kernel, mode="valid")
-        sq = np.convolve(rewards ** 2, kernel, mode="valid")
-        std = np.sqrt(np.maximum(sq - mean ** 2, 0))
-        xs = x[w - 1:]
+        sq = np.convolve(rewards**2, kernel, mode="valid")
+        std = np.sqrt(np.maximum(sq - mean**2, 0))
+        xs = x[w - 1 :]
         ax.plot(xs, mean, lw=1.2, label=f"round {h.round} ({h.training_env})")
         ax.fill_between(xs, mean - std, mean + std, alpha=0.2)
         offset += rewards.size
@@ -66,8 +67,13 @@ def reward_curves(history: Sequence[Any], window: int = 25) -> Figure:
     return fig
 
 
-_ACTION_COLOURS = {"done": "#2a9d8f", "retrain": "#e9c46a", "new_env": "#e76f51", "advance": "#457b9d",
-                   "budget": "#6c757d"}
+_ACTION_COLOURS = {
+    "done": "#2a9d8f",
+    "retrain": "#e9c46a",
+    "new_env": "#e76f51",
+    "advance": "#457b9d",
+    "budget": "#6c757d",
+}
 
 
 def curriculum_graph(history: Sequence[Any], envs: Sequence[str]) -> Figure:
@@ -77,20 +83,34 @@ def curriculum_graph(history: Sequence[Any], envs: Sequence[str]) -> Figure:
     ax = fig.subplots()
     for i, h in enumerate(history):
         y = rows - 1 - i
-        ax.text(0, y, h.training_env, ha="center", va="center", fontsize=9,
-                bbox={"boxstyle": "round", "fc": "#dee2e6"})
+        ax.text(0, y, h.training_env, ha="center", va="center", fontsize=9, bbox={"boxstyle": "round", "fc": "#dee2e6"})
         p = h.decision["p_success"]
         for v in h.validated:
             j = list(envs).index(v["env"]) + 1 if v["env"] in envs else None
             if j is None:
                 continue
             ok = v["success_rate"] >= p - 1e-12
-            ax.text(j, y, f"{v['env']}\n{v['success_rate']:.2f}", ha="center", va="center", fontsize=7,
-                    bbox={"boxstyle": "round", "fc": "#b7e4c7" if ok else "#f4a3a3"})
+            ax.text(
+                j,
+                y,
+                f"{v['env']}\n{v['success_rate']:.2f}",
+                ha="center",
+                va="center",
+                fontsize=7,
+                bbox={"boxstyle": "round", "fc": "#b7e4c7" if ok else "#f4a3a3"},
+            )
         action = h.decision["action"]
         nxt = h.decision.get("next_training_env") or ""
-        ax.text(len(envs) + 1.3, y, f"{action} {nxt}".strip(), ha="left", va="center", fontsize=8,
-                color=_ACTION_COLOURS.get(action, "k"), fontweight="bold")
+        ax.text(
+            len(envs) + 1.3,
+            y,
+            f"{action} {nxt}".strip(),
+            ha="left",
+            va="center",
+            fontsize=8,
+            color=_ACTION_COLOURS.get(action, "k"),
+            fontweight="bold",
+        )
     ax.set_xlim(-0.7, len(envs) + 3.2)
     ax.set_ylim(-0.7, rows - 0.3)
     ax.set_yticks(range(rows))

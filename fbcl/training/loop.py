@@ -82,15 +82,18 @@ class CurriculumTrainer:
         self.on_round = on_round
         self.seed = int(cfg.seed)
         self.suite_by_name = {layout.name: layout for layout in setup.suite}
-        self.controller = CurriculumController(setup.curriculum, list(cfg.validation.envs), run_seed=self.seed,
-                                               obstacles=_obstacles_name(cfg))
+        self.controller = CurriculumController(
+            setup.curriculum, list(cfg.validation.envs), run_seed=self.seed, obstacles=_obstacles_name(cfg)
+        )
         torch.manual_seed(self.seed)  # the network's initial weights
         robot = setup.robot
         scale = observation_scale(setup.world.max_goal_distance, robot.sensor_range, robot.n_sensors)
-        self.agent = DQNAgent(setup.agent, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale,
-                              device=str(cfg.device))
-        self.worlds = TrainingWorlds(robot, cfg.world, setup.agent.num_robots, setup.extra_layouts,
-                                     setup.curriculum.extra_fraction)
+        self.agent = DQNAgent(
+            setup.agent, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale, device=str(cfg.device)
+        )
+        self.worlds = TrainingWorlds(
+            robot, cfg.world, setup.agent.num_robots, setup.extra_layouts, setup.curriculum.extra_fraction
+        )
         self.state = RunState(STATE_ROOT / tracker.config_hash)
         self.publish = RunPublisher(tracker, self.state)
         self.history: list[RoundRecord] = []
@@ -108,21 +111,35 @@ class CurriculumTrainer:
             t1 = time.perf_counter()
             validated = self._validate_in_order()  # V_1..V_N up to the first failure
             t2 = time.perf_counter()
-            decision = self.controller.decide([(v["env"], v["success_rate"]) for v in validated],
-                                              self.agent.counters.frames, self._wall(start))
+            decision = self.controller.decide(
+                [(v["env"], v["success_rate"]) for v in validated], self.agent.counters.frames, self._wall(start)
+            )
             decision = self._carry_out(decision)
-            record = RoundRecord(round=round_no, training_env=layout.name, frames=self.agent.counters.frames,
-                                 train_frames=stats.frames if stats else 0, train_wall_s=t1 - t0,
-                                 val_wall_s=t2 - t1, validated=validated, decision=decision.to_record(),
-                                 episode_rewards=[float(r) for r in (stats.episode_rewards if stats else [])],
-                                 train_success_rate=stats.train_success_rate if stats else 0.0)
+            record = RoundRecord(
+                round=round_no,
+                training_env=layout.name,
+                frames=self.agent.counters.frames,
+                train_frames=stats.frames if stats else 0,
+                train_wall_s=t1 - t0,
+                val_wall_s=t2 - t1,
+                validated=validated,
+                decision=decision.to_record(),
+                episode_rewards=[float(r) for r in (stats.episode_rewards if stats else [])],
+                train_success_rate=stats.train_success_rate if stats else 0.0,
+            )
             self.history.append(record)
-            self.state.save(self.controller, self.agent, self.history, self._wall(start),
-                            best=self._furthest_round() == round_no)
+            self.state.save(
+                self.controller, self.agent, self.history, self._wall(start), best=self._furthest_round() == round_no
+            )
             self.publish.round(record, self.controller)
-            log.info("round %d in %s: %s -> %s (%s)", round_no, layout.name,
-                     ", ".join(f"{v['env']} {v['success_rate']:.3f}" for v in validated), decision.action,
-                     decision.reason)
+            log.info(
+                "round %d in %s: %s -> %s (%s)",
+                round_no,
+                layout.name,
+                ", ".join(f"{v['env']} {v['success_rate']:.3f}" for v in validated),
+                decision.action,
+                decision.reason,
+            )
             if self.on_round is not None:
                 self.on_round(record)
         return self._finish(start)
@@ -140,17 +157,38 @@ class CurriculumTrainer:
             return self.controller.out_of_budget(self.agent.counters.frames, self._wall(start)) is not None
 
         world = self.worlds.build(layout, seed=derive_layout_seed(self.seed, _WORLD_SEED + round_no))
-        return train_round(self.agent, world, frames, seed=derive_layout_seed(self.seed, _COLLECTOR_SEED + round_no),
-                           on_batch=self.publish.train_metrics, metrics_every=self.setup.train_metrics_every,
-                           label=f"round {round_no} {layout.name}", should_stop=out_of_budget)
+        return train_round(
+            self.agent,
+            world,
+            frames,
+            seed=derive_layout_seed(self.seed, _COLLECTOR_SEED + round_no),
+            on_batch=self.publish.train_metrics,
+            metrics_every=self.setup.train_metrics_every,
+            label=f"round {round_no} {layout.name}",
+            should_stop=out_of_budget,
+        )
 
     def _validate_in_order(self) -> list[dict[str, Any]]:
         layouts = [self.suite_by_name[name] for name in self.controller.validation_order()]
-        result = evaluate_suite(self.cfg, self.agent.greedy(), layouts=layouts,
-                                stop_at_first_failure=self.controller.p_success, keep_trajectories=False)
-        return [{"env": r.name, "success_rate": r.success_rate, "episodes": r.episodes,
-                 "collision_rate": r.rate("collision"), "timeout_rate": r.rate("timeout"),
-                 "immobile_rate": r.rate("immobile"), "wall_s": r.wall_s} for r in result.layouts]
+        result = evaluate_suite(
+            self.cfg,
+            self.agent.greedy(),
+            layouts=layouts,
+            stop_at_first_failure=self.controller.p_success,
+            keep_trajectories=False,
+        )
+        return [
+            {
+                "env": r.name,
+                "success_rate": r.success_rate,
+                "episodes": r.episodes,
+                "collision_rate": r.rate("collision"),
+                "timeout_rate": r.rate("timeout"),
+                "immobile_rate": r.rate("immobile"),
+                "wall_s": r.wall_s,
+            }
+            for r in result.layouts
+        ]
 
     def _carry_out(self, decision: Decision) -> Decision:
         """What a decision asks of the learner: a new layout from the failed V (Algorithm 2), and
@@ -180,9 +218,16 @@ class CurriculumTrainer:
         parent = self.suite_by_name[decision.failed_env]
         spec = self.setup.world
         seed = decision.layout.seed if decision.layout is not None else derive_layout_seed(self.seed, decision.round)
-        layout = mutate_layout(parent, int(seed), self.cfg.mutation, name=decision.next_training_env,
-                               size=spec.size, goal=parent.goal or spec.goal, goal_radius=spec.goal_radius,
-                               robot_radius=self.setup.robot.radius)
+        layout = mutate_layout(
+            parent,
+            int(seed),
+            self.cfg.mutation,
+            name=decision.next_training_env,
+            size=spec.size,
+            goal=parent.goal or spec.goal,
+            goal_radius=spec.goal_radius,
+            robot_radius=self.setup.robot.radius,
+        )
         self.state.layouts_dir.mkdir(parents=True, exist_ok=True)
         path = layout.save(self.state.layouts_dir / f"{layout.name}.yaml")
         render_layout_png(layout, path.with_suffix(".png"), title=f"{layout.name} (from {parent.name}, seed {seed})")
@@ -198,8 +243,9 @@ class CurriculumTrainer:
             self.publish.skip_logged_train_steps()
         if not (self.tracker.resumed and self.state.exists()):
             if self.cfg.resume:
-                log.info("resume=true: no unfinished run with config hash %s; starting afresh",
-                         self.tracker.config_hash)
+                log.info(
+                    "resume=true: no unfinished run with config hash %s; starting afresh", self.tracker.config_hash
+                )
             self.state.discard()
             self.publish.extra_layouts(self.setup.extra_layouts)
             return
@@ -208,8 +254,13 @@ class CurriculumTrainer:
         for record in self.history:  # rounds the interrupted launch saved but did not publish
             if record.round > published:
                 self.publish.round(record, self.controller)
-        log.info("resumed run %s at round %d (%d frames, %.0f s so far)", self.tracker.run_id,
-                 self.controller.round, self.agent.counters.frames, self.wall_before)
+        log.info(
+            "resumed run %s at round %d (%d frames, %.0f s so far)",
+            self.tracker.run_id,
+            self.controller.round,
+            self.agent.counters.frames,
+            self.wall_before,
+        )
 
     # -------------------------------------------------------------- the end
     def _furthest_round(self) -> int | None:
@@ -238,8 +289,9 @@ class CurriculumTrainer:
             # A budget ended the run after the network had drifted from its furthest-validated
             # round: score that round's network, and the last one beside it (last/...).
             final_path = self.state.best_path
-            policy = load_greedy_policy(str(final_path), self.agent.obs_dim, self.agent.n_actions,
-                                        device=str(self.cfg.device))
+            policy = load_greedy_policy(
+                str(final_path), self.agent.obs_dim, self.agent.n_actions, device=str(self.cfg.device)
+            )
             last_result = self._final_pass(self.agent.greedy(), "last", last_round)
             last = last_result.success_rates()
             last_mean = _mean(last)
@@ -251,15 +303,31 @@ class CurriculumTrainer:
         self.publish.copy(final_path, "model", "final.pt")
         self.publish.figures(self.history, self.controller.validation_order(), result)
         wall = self._wall(start)
-        log.info("final: mean success %.3f over %d layouts with round %d's network after %d rounds, %d frames, "
-                 "%.0f s%s", mean, len(final), final_round, last_round, self.agent.counters.frames, wall,
-                 "" if last_mean is None else f" (the last network: mean {last_mean:.3f})")
-        return TrainResult(run_id=self.tracker.run_id, rounds=last_round, frames=self.agent.counters.frames,
-                           wall_s=wall, final=final, mean_success_rate=mean,
-                           decisions=[d.to_record() for d in self.controller.decisions],
-                           training_layouts=[t.name for t in self.controller.training_layouts],
-                           checkpoint=str(final_path), state_dir=str(self.state.dir),
-                           final_round=final_round, last=last, last_mean_success_rate=last_mean)
+        log.info(
+            "final: mean success %.3f over %d layouts with round %d's network after %d rounds, %d frames, %.0f s%s",
+            mean,
+            len(final),
+            final_round,
+            last_round,
+            self.agent.counters.frames,
+            wall,
+            "" if last_mean is None else f" (the last network: mean {last_mean:.3f})",
+        )
+        return TrainResult(
+            run_id=self.tracker.run_id,
+            rounds=last_round,
+            frames=self.agent.counters.frames,
+            wall_s=wall,
+            final=final,
+            mean_success_rate=mean,
+            decisions=[d.to_record() for d in self.controller.decisions],
+            training_layouts=[t.name for t in self.controller.training_layouts],
+            checkpoint=str(final_path),
+            state_dir=str(self.state.dir),
+            final_round=final_round,
+            last=last,
+            last_mean_success_rate=last_mean,
+        )
 
 
 def _mean(rates: dict[str, float]) -> float:

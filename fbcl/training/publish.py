@@ -50,11 +50,13 @@ class RunPublisher:
 
     def round(self, record: RoundRecord, controller: CurriculumController) -> None:
         """Metrics and artifacts of a round whose state is saved."""
-        metrics: dict[str, float] = {"curriculum/round": record.round,
-                                     "curriculum/id_train": record.decision["id_train"],
-                                     "curriculum/id_val": record.decision["id_val"],
-                                     "curriculum/frames": record.frames,
-                                     "train/round_success_rate": record.train_success_rate}
+        metrics: dict[str, float] = {
+            "curriculum/round": record.round,
+            "curriculum/id_train": record.decision["id_train"],
+            "curriculum/id_val": record.decision["id_val"],
+            "curriculum/frames": record.frames,
+            "train/round_success_rate": record.train_success_rate,
+        }
         metrics.update(outcome_metrics("val", ((v["env"], v) for v in record.validated)))
         self.tracker.log_metrics(metrics, step=record.round)
         decisions = self.state.dir / "decisions.jsonl"
@@ -67,8 +69,9 @@ class RunPublisher:
                 path = self.state.layouts_dir / f"{name}{suffix}"
                 if path.is_file():
                     self.tracker.log_artifact(path, "layouts")
-        self.tracker.log_dict({"round": record.round, "validated": record.validated},
-                              f"validation/round_{record.round:03d}.json")
+        self.tracker.log_dict(
+            {"round": record.round, "validated": record.validated}, f"validation/round_{record.round:03d}.json"
+        )
 
     def final_pass(self, result: SuiteResult, prefix: str, step: int) -> None:
         """``{prefix}/<ENV>/..._rate`` and ``{prefix}/mean_success_rate``, and the result JSON."""
@@ -89,9 +92,11 @@ class RunPublisher:
         from fbcl.evaluation.figures import fig7_layouts, trajectory_figure
         from fbcl.training.figures import curriculum_graph, reward_curves, success_per_round
 
-        figures = {"plots/success_per_round.png": success_per_round(history, validation_order),
-                   "plots/reward_curves.png": reward_curves(history),
-                   "plots/curriculum_graph.png": curriculum_graph(history, validation_order),
-                   "plots/trajectories.png": trajectory_figure(fig7_layouts(result))}
+        figures = {
+            "plots/success_per_round.png": success_per_round(history, validation_order),
+            "plots/reward_curves.png": reward_curves(history),
+            "plots/curriculum_graph.png": curriculum_graph(history, validation_order),
+            "plots/trajectories.png": trajectory_figure(fig7_layouts(result)),
+        }
         for name, fig in figures.items():
             self.tracker.log_figure(fig, name)

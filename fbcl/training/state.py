@@ -67,8 +67,14 @@ class RunState:
         if self.dir.exists():
             shutil.rmtree(self.dir)
 
-    def save(self, controller: CurriculumController, agent: DQNAgent, history: list[RoundRecord],
-             wall_s: float, best: bool = False) -> None:
+    def save(
+        self,
+        controller: CurriculumController,
+        agent: DQNAgent,
+        history: list[RoundRecord],
+        wall_s: float,
+        best: bool = False,
+    ) -> None:
         """Write everything to a fresh sibling directory, then swap it in (never a torn state).
 
         ``best``: this round's network is the furthest validated so far; it becomes ``best.pt``
@@ -85,8 +91,7 @@ class RunState:
         agent.replay.dumps(str(tmp / "replay"))
         if self.layouts_dir.exists():
             shutil.copytree(self.layouts_dir, tmp / "layouts")
-        payload = {"controller": controller.state_dict(), "history": [h.to_dict() for h in history],
-                   "wall_s": wall_s}
+        payload = {"controller": controller.state_dict(), "history": [h.to_dict() for h in history], "wall_s": wall_s}
         (tmp / "state.json").write_text(json.dumps(payload))
         old = self.dir.with_name(self.dir.name + ".old")
         if old.exists():

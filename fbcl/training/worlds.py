@@ -29,15 +29,22 @@ def extra_robots(num_robots: int, fraction: float, n_layouts: int) -> list[int]:
         return []
     total = int(round(fraction * num_robots))
     if total < n_layouts or total >= num_robots:
-        raise ConfigError(f"curriculum.extra_fraction: {fraction} of agent.num_robots={num_robots} is {total} "
-                          f"robots for {n_layouts} extra layout(s); each needs at least one and the "
-                          f"curriculum's layout keeps at least one")
+        raise ConfigError(
+            f"curriculum.extra_fraction: {fraction} of agent.num_robots={num_robots} is {total} "
+            f"robots for {n_layouts} extra layout(s); each needs at least one and the "
+            f"curriculum's layout keeps at least one"
+        )
     base, rest = divmod(total, n_layouts)
     return [base + (1 if j < rest else 0) for j in range(n_layouts)]
 
 
-def check_extra_layouts(curriculum: CurriculumConfig, refs: Sequence[str], layouts: Sequence[Layout],
-                        suite: Sequence[Layout], num_robots: int) -> None:
+def check_extra_layouts(
+    curriculum: CurriculumConfig,
+    refs: Sequence[str],
+    layouts: Sequence[Layout],
+    suite: Sequence[Layout],
+    num_robots: int,
+) -> None:
     """curriculum.extra_layouts (``refs``, loaded as ``layouts``) against the validation ``suite``.
 
     None may be a layout of the suite, by the name it declares or by its obstacles (a renamed
@@ -48,12 +55,16 @@ def check_extra_layouts(curriculum: CurriculumConfig, refs: Sequence[str], layou
         for v in suite:
             same_name = layout.name.upper() == v.name.upper()
             if same_name or layout.obstacles == v.obstacles:
-                raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds validation layout "
-                                  f"{v.name} ({'its name' if same_name else 'its obstacles'}); "
-                                  f"training in it would score the policy on a layout it trained in")
+                raise ConfigError(
+                    f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds validation layout "
+                    f"{v.name} ({'its name' if same_name else 'its obstacles'}); "
+                    f"training in it would score the policy on a layout it trained in"
+                )
         if layout.name.upper() in seen:
-            raise ConfigError(f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds layout {layout.name}, as "
-                              f"curriculum.extra_layouts[{seen[layout.name.upper()]}] does; list each layout once")
+            raise ConfigError(
+                f"curriculum.extra_layouts[{i}]: {refs[i]!r} holds layout {layout.name}, as "
+                f"curriculum.extra_layouts[{seen[layout.name.upper()]}] does; list each layout once"
+            )
         seen[layout.name.upper()] = i
     extra_robots(num_robots, curriculum.extra_fraction, len(layouts))  # raises if a share is empty
 
@@ -61,8 +72,14 @@ def check_extra_layouts(curriculum: CurriculumConfig, refs: Sequence[str], layou
 class TrainingWorlds:
     """Builds each round's training world from the round's layout and the fixed extra shares."""
 
-    def __init__(self, robot: RobotSpec, world_cfg: object, num_robots: int, extra_layouts: Sequence[Layout],
-                 extra_fraction: float) -> None:
+    def __init__(
+        self,
+        robot: RobotSpec,
+        world_cfg: object,
+        num_robots: int,
+        extra_layouts: Sequence[Layout],
+        extra_fraction: float,
+    ) -> None:
         self.robot = robot
         self.world_cfg = world_cfg
         self.num_robots = num_robots
@@ -83,6 +100,10 @@ class TrainingWorlds:
             for w in worlds:
                 w.close()
             raise
-        log.info("%d robots in %s, %s", n, layout.name,
-                 ", ".join(f"{count} in {share.name} (curriculum.extra_layouts)" for share, count in self.extra))
+        log.info(
+            "%d robots in %s, %s",
+            n,
+            layout.name,
+            ", ".join(f"{count} in {share.name} (curriculum.extra_layouts)" for share, count in self.extra),
+        )
         return group

@@ -12,15 +12,15 @@ exact analytic clearances of :mod:`fbcl.world.geometry`, so no collision margin 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
-from fbcl.world._bullet import pybullet
 
 from fbcl.errors import ConfigError
 from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.layouts.model import Circle, Layout, Rectangle
+from fbcl.world._bullet import pybullet
 from fbcl.world.kinematics import integrate, wrap_angle
 from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
 
@@ -46,8 +46,7 @@ class StepResult:
     outcome: np.ndarray  # (n,) int, see fbcl.world.robot.OUTCOMES
 
 
-def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float
-                ) -> tuple[list[list[float]], list[int]]:
+def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float) -> tuple[list[list[float]], list[int]]:
     """A closed triangle mesh of a vertical prism over a convex polygon (CCW), z in [0, height]."""
     n = len(polygon)
     vertices = [[x, y, 0.0] for x, y in polygon] + [[x, y, height] for x, y in polygon]
@@ -60,8 +59,7 @@ def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float
     return vertices, indices
 
 
-def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray]:
+def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start and end points (n * n_sensors, 3) of every robot's IR rays, robot-major, e-puck order.
 
     Each ray leaves the body surface radially and reaches ``sensor_range`` beyond it.
@@ -72,8 +70,10 @@ def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndar
     cx = np.repeat(x, robot.n_sensors)
     cy = np.repeat(y, robot.n_sensors)
     z = np.full(cx.shape, robot.sensor_height)
-    return (np.column_stack([cx + r * cos, cy + r * sin, z]),
-            np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]))
+    return (
+        np.column_stack([cx + r * cos, cy + r * sin, z]),
+        np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]),
+    )
 
 
 def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
@@ -82,11 +82,16 @@ def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
     fractions = np.empty(starts.shape[0])
     for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
         expected = min(_MAX_RAYS_PER_CALL, starts.shape[0] - lo)
-        hits = pybullet.rayTestBatch(starts[lo:lo + expected], ends[lo:lo + expected],
-                                     collisionFilterMask=OBSTACLE_GROUP, numThreads=1, physicsClientId=client)
+        hits = pybullet.rayTestBatch(
+            starts[lo : lo + expected],
+            ends[lo : lo + expected],
+            collisionFilterMask=OBSTACLE_GROUP,
+            numThreads=1,
+            physicsClientId=client,
+        )
         if len(hits) != expected:
             raise RuntimeError(f"pybullet.rayTestBatch answered {len(hits)} of {expected} rays")
-        fractions[lo:lo + expected] = [hit[2] for hit in hits]
+        fractions[lo : lo + expected] = [hit[2] for hit in hits]
     return fractions
 
 
@@ -110,8 +115,9 @@ def check_step_actions(actions: Sequence[int] | np.ndarray, n_robots: int, n_act
 class World:
     """N robots in one arena; every array attribute is indexed by robot."""
 
-    def __init__(self, robot: RobotSpec, spec: WorldSpec, layout: Layout, num_robots: int,
-                 seed: int | None = 0) -> None:
+    def __init__(
+        self, robot: RobotSpec, spec: WorldSpec, layout: Layout, num_robots: int, seed: int | None = 0
+    ) -> None:
         if isinstance(num_robots, bool) or not isinstance(num_robots, (int, np.integer)) or num_robots < 1:
             raise ConfigError(f"num_robots: {num_robots!r} must be an integer >= 1")
         self.robot = robot
@@ -140,23 +146,34 @@ class World:
     def _check_layout_fits(self) -> None:
         w, h = self.spec.size
         for i, o in enumerate(self.layout.obstacles):
-            pts = ([(o.x - o.radius, o.y - o.radius), (o.x + o.radius, o.y + o.radius)]
-                   if isinstance(o, Circle) else o.corners())
+            pts = (
+                [(o.x - o.radius, o.y - o.radius), (o.x + o.radius, o.y + o.radius)]
+                if isinstance(o, Circle)
+                else o.corners()
+            )
             if any(not (0 <= px <= w and 0 <= py <= h) for px, py in pts):
-                raise ConfigError(f"layout {self.layout.name}: obstacles[{i}] {o.to_dict()} leaves "
-                                  f"the arena [0, {w}] x [0, {h}]")
+                raise ConfigError(
+                    f"layout {self.layout.name}: obstacles[{i}] {o.to_dict()} leaves the arena [0, {w}] x [0, {h}]"
+                )
 
-    def _add_static(self, vertices: list[list[float]], indices: list[int],
-                    position: Sequence[float], yaw: float = 0.0) -> int:
+    def _add_static(
+        self, vertices: list[list[float]], indices: list[int], position: Sequence[float], yaw: float = 0.0
+    ) -> int:
         shape = pybullet.createCollisionShape(
-            pybullet.GEOM_MESH, vertices=vertices, indices=indices,
-            flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=self.client)
+            pybullet.GEOM_MESH,
+            vertices=vertices,
+            indices=indices,
+            flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH,
+            physicsClientId=self.client,
+        )
         body = pybullet.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=shape, basePosition=list(position),
+            baseMass=0.0,
+            baseCollisionShapeIndex=shape,
+            basePosition=list(position),
             baseOrientation=pybullet.getQuaternionFromEuler([0.0, 0.0, yaw]),
-            physicsClientId=self.client)
-        pybullet.setCollisionFilterGroupMask(body, -1, OBSTACLE_GROUP, OBSTACLE_GROUP,
-                                             physicsClientId=self.client)
+            physicsClientId=self.client,
+        )
+        pybullet.setCollisionFilterGroupMask(body, -1, OBSTACLE_GROUP, OBSTACLE_GROUP, physicsClientId=self.client)
         return body
 
     def _build_static(self) -> None:
@@ -164,21 +181,26 @@ class World:
         t, height = self.spec.wall_thickness, self.spec.wall_height
         self.obstacle_bodies: list[int] = []
         # Walls lie just outside [0, w] x [0, h], so their inner faces are the arena's edges.
-        for cx, cy, hx, hy in ((w / 2, -t / 2, w / 2 + t, t / 2), (w / 2, h + t / 2, w / 2 + t, t / 2),
-                               (-t / 2, h / 2, t / 2, h / 2 + t), (w + t / 2, h / 2, t / 2, h / 2 + t)):
+        for cx, cy, hx, hy in (
+            (w / 2, -t / 2, w / 2 + t, t / 2),
+            (w / 2, h + t / 2, w / 2 + t, t / 2),
+            (-t / 2, h / 2, t / 2, h / 2 + t),
+            (w + t / 2, h / 2, t / 2, h / 2 + t),
+        ):
             verts, idx = _prism_mesh([(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)], height)
             self._add_static(verts, idx, (cx, cy, 0.0))
         for o in self.layout.obstacles:
             if isinstance(o, Circle):
                 n = circle_segments(o.radius, self.spec.circle_tolerance)
-                poly = [(o.radius * math.cos(2 * math.pi * k / n), o.radius * math.sin(2 * math.pi * k / n))
-                        for k in range(n)]
+                poly = [
+                    (o.radius * math.cos(2 * math.pi * k / n), o.radius * math.sin(2 * math.pi * k / n))
+                    for k in range(n)
+                ]
                 verts, idx = _prism_mesh(poly, self.spec.wall_height)
                 self.obstacle_bodies.append(self._add_static(verts, idx, (o.x, o.y, 0.0)))
             elif isinstance(o, Rectangle):
                 hw, hh = o.width / 2, o.height / 2
-                verts, idx = _prism_mesh([(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)],
-                                         self.spec.wall_height)
+                verts, idx = _prism_mesh([(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)], self.spec.wall_height)
                 self.obstacle_bodies.append(self._add_static(verts, idx, (o.x, o.y, 0.0), o.yaw))
 
     def _build_robots(self) -> None:
@@ -187,15 +209,17 @@ class World:
             # Filtered-out bodies still slow every ray that passes them (3200 rays among 400 robot
             # bodies: 28 ms vs 1.8 ms without), so robots get Bullet bodies only for inspection.
             return
-        shape = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=self.robot.radius,
-                                              height=self.robot.body_height,
-                                              physicsClientId=self.client)
+        shape = pybullet.createCollisionShape(
+            pybullet.GEOM_CYLINDER, radius=self.robot.radius, height=self.robot.body_height, physicsClientId=self.client
+        )
         for _ in range(self.num_robots):
-            body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
-                                            basePosition=[0.0, 0.0, self.robot.body_height / 2],
-                                            physicsClientId=self.client)
-            pybullet.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, OBSTACLE_GROUP,
-                                                 physicsClientId=self.client)
+            body = pybullet.createMultiBody(
+                baseMass=0.0,
+                baseCollisionShapeIndex=shape,
+                basePosition=[0.0, 0.0, self.robot.body_height / 2],
+                physicsClientId=self.client,
+            )
+            pybullet.setCollisionFilterGroupMask(body, -1, ROBOT_GROUP, OBSTACLE_GROUP, physicsClientId=self.client)
             self.robot_bodies.append(body)
 
     def close(self) -> None:
@@ -203,7 +227,7 @@ class World:
             pybullet.disconnect(self.client)
         self.client = None
 
-    def __enter__(self) -> "World":
+    def __enter__(self) -> World:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -218,8 +242,9 @@ class World:
 
     def clearance(self, xy: np.ndarray) -> np.ndarray:
         """Free space (m) around robot discs centred at ``xy`` (P, 2); ≤ 0 means contact."""
-        return clearance(np.asarray(xy, dtype=np.float64).reshape(-1, 2), self.robot.radius,
-                         self.obstacles, self.spec.size)
+        return clearance(
+            np.asarray(xy, dtype=np.float64).reshape(-1, 2), self.robot.radius, self.obstacles, self.spec.size
+        )
 
     def observation(self, idx: np.ndarray | slice = slice(None)) -> np.ndarray:
         """[d, θ, ps0..ps7] in SI units: goal distance (m), goal bearing from heading (rad, (−π, π])."""
@@ -235,8 +260,7 @@ class World:
         fractions = cast_rays(self.client, starts, ends)  # a miss reports 1.0, i.e. the full range
         readings = fractions.reshape(len(idx), self.robot.n_sensors) * reach
         if self.spec.sensor_noise_std > 0:
-            readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape),
-                               0.0, reach)
+            readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape), 0.0, reach)
         self.sensors[idx] = readings
 
     def _sync_bodies(self, idx: np.ndarray) -> None:
@@ -246,8 +270,11 @@ class World:
         for i in idx:
             half = 0.5 * self.heading[i]
             pybullet.resetBasePositionAndOrientation(
-                self.robot_bodies[i], [self.x[i], self.y[i], z], [0.0, 0.0, math.sin(half), math.cos(half)],
-                physicsClientId=self.client)
+                self.robot_bodies[i],
+                [self.x[i], self.y[i], z],
+                [0.0, 0.0, math.sin(half), math.cos(half)],
+                physicsClientId=self.client,
+            )
 
     # ------------------------------------------------------------------ episodes
     def _index(self, idx: Sequence[int] | np.ndarray | None) -> np.ndarray:
@@ -263,12 +290,13 @@ class World:
         for i, (x, y, _) in enumerate(poses):
             label = f"{key}[{i}]" if len(poses) > 1 else key
             if not (0 <= x <= w and 0 <= y <= h):
-                raise ConfigError(f"{label}: pose {poses[i].tolist()} lies outside the arena "
-                                  f"[0, {w}] x [0, {h}]")
+                raise ConfigError(f"{label}: pose {poses[i].tolist()} lies outside the arena [0, {w}] x [0, {h}]")
             if free[i] <= CONTACT_TOLERANCE:
-                raise ConfigError(f"{label}: pose {poses[i].tolist()} puts the robot (radius "
-                                  f"{self.robot.radius} m) inside or touching an obstacle or wall "
-                                  f"(clearance {free[i]:.4f} m)")
+                raise ConfigError(
+                    f"{label}: pose {poses[i].tolist()} puts the robot (radius "
+                    f"{self.robot.radius} m) inside or touching an obstacle or wall "
+                    f"(clearance {free[i]:.4f} m)"
+                )
 
     def sample_free_poses(self, count: int, max_rounds: int = 1000) -> np.ndarray:
         """Uniform random poses with ``start.clearance`` free space, away from the goal."""
@@ -280,20 +308,24 @@ class World:
             if need <= 0:
                 break
             batch = max(2 * need, 16)
-            xy = np.column_stack([self.rng.uniform(margin, w - margin, batch),
-                                  self.rng.uniform(margin, h - margin, batch)])
+            xy = np.column_stack(
+                [self.rng.uniform(margin, w - margin, batch), self.rng.uniform(margin, h - margin, batch)]
+            )
             ok = self.clearance(xy) >= self.spec.start_clearance
             ok &= np.hypot(*(xy - self.goal).T) >= self.spec.start_min_goal_distance
             heading = self.rng.uniform(-math.pi, math.pi, batch)
             out = np.vstack([out, np.column_stack([xy, heading])[ok][:need]])
         if len(out) < count:
-            raise ConfigError(f"layout {self.layout.name}: found only {len(out)} of {count} free start "
-                              f"poses (world.start.clearance={self.spec.start_clearance} m, "
-                              f"world.start.min_goal_distance={self.spec.start_min_goal_distance} m)")
+            raise ConfigError(
+                f"layout {self.layout.name}: found only {len(out)} of {count} free start "
+                f"poses (world.start.clearance={self.spec.start_clearance} m, "
+                f"world.start.min_goal_distance={self.spec.start_min_goal_distance} m)"
+            )
         return out
 
-    def reset(self, idx: Sequence[int] | np.ndarray | None = None,
-              poses: np.ndarray | Sequence[Sequence[float]] | None = None) -> np.ndarray:
+    def reset(
+        self, idx: Sequence[int] | np.ndarray | None = None, poses: np.ndarray | Sequence[Sequence[float]] | None = None
+    ) -> np.ndarray:
         """Start new episodes for robots ``idx`` at ``poses`` (x, y, heading) or random free poses."""
         idx = self._index(idx)
         if poses is None:
@@ -313,21 +345,20 @@ class World:
         self._sense(idx)
         return self.observation(idx)
 
-    def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None
-             ) -> StepResult:
+    def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None) -> StepResult:
         """Advance robots ``idx`` by one step of ``dt`` with the given action indices."""
         idx = self._index(idx)
         actions = check_step_actions(actions, idx.shape[0], self.robot.n_actions)
         if self.done[idx].any():
-            raise RuntimeError(f"step: robots {idx[self.done[idx]].tolist()} finished their episode; "
-                               f"reset them first")
+            raise RuntimeError(f"step: robots {idx[self.done[idx]].tolist()} finished their episode; reset them first")
         spec = self.spec
         wheels = self.robot.wheel_speeds[actions]
         if spec.wheel_noise_std > 0:
             wheels = wheels + self.rng.normal(0.0, spec.wheel_noise_std, wheels.shape)
         before = self.goal_distance(idx)
-        x, y, heading = integrate(self.x[idx], self.y[idx], self.heading[idx], wheels[:, 0],
-                                  wheels[:, 1], self.robot.axle_length, spec.dt)
+        x, y, heading = integrate(
+            self.x[idx], self.y[idx], self.heading[idx], wheels[:, 0], wheels[:, 1], self.robot.axle_length, spec.dt
+        )
         self.x[idx], self.y[idx], self.heading[idx] = x, y, heading
         self.steps[idx] += 1
         self._sync_bodies(idx)
@@ -350,11 +381,18 @@ class World:
         if spec.reward_immobile:
             reward += np.where(immobile, spec.reward_immobile, 0.0)
 
-        outcome = np.select([reached, collided, timeout, immobile],
-                            [OUTCOME_ID["goal"], OUTCOME_ID["collision"], OUTCOME_ID["timeout"],
-                             OUTCOME_ID["immobile"]], 0)
+        outcome = np.select(
+            [reached, collided, timeout, immobile],
+            [OUTCOME_ID["goal"], OUTCOME_ID["collision"], OUTCOME_ID["timeout"], OUTCOME_ID["immobile"]],
+            0,
+        )
         truncated = timeout | immobile
         self.done[idx] = terminated | truncated
         self.outcome[idx] = outcome
-        return StepResult(observation=self.observation(idx), reward=reward, terminated=terminated,
-                          truncated=truncated, outcome=outcome)
+        return StepResult(
+            observation=self.observation(idx),
+            reward=reward,
+            terminated=terminated,
+            truncated=truncated,
+            outcome=outcome,
+        )

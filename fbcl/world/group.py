@@ -39,8 +39,10 @@ class WorldGroup:
         for w in self.worlds[1:]:
             # One observation spec for the whole batch: the same robot, arena size and sensors.
             if not _same_robot(w.robot, first.robot) or w.spec.size != first.spec.size:
-                raise ConfigError(f"WorldGroup: layout {w.layout.name} has another robot or arena size "
-                                  f"than {first.layout.name}; every world must share them")
+                raise ConfigError(
+                    f"WorldGroup: layout {w.layout.name} has another robot or arena size "
+                    f"than {first.layout.name}; every world must share them"
+                )
         self.robot = first.robot
         # The env reads only the arena-wide bounds (size, max_goal_distance) from here; goals,
         # rewards and limits are each world's own.
@@ -58,8 +60,9 @@ class WorldGroup:
     def layout_names(self) -> list[str]:
         return [w.layout.name for w in self.worlds]
 
-    def _split(self, idx: Sequence[int] | np.ndarray | None
-               ) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
+    def _split(
+        self, idx: Sequence[int] | np.ndarray | None
+    ) -> tuple[np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
         """(group indices, [(world, positions within them, the world's own indices)])."""
         if idx is None:
             return self._all
@@ -91,8 +94,9 @@ class WorldGroup:
             out[where] = self.worlds[k].observation(local)
         return out
 
-    def reset(self, idx: Sequence[int] | np.ndarray | None = None,
-              poses: np.ndarray | Sequence[Sequence[float]] | None = None) -> np.ndarray:
+    def reset(
+        self, idx: Sequence[int] | np.ndarray | None = None, poses: np.ndarray | Sequence[Sequence[float]] | None = None
+    ) -> np.ndarray:
         idx, parts = self._split(idx)
         if poses is not None:
             poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
@@ -103,19 +107,21 @@ class WorldGroup:
             out[where] = self.worlds[k].reset(local, None if poses is None else poses[where])
         return out
 
-    def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None
-             ) -> StepResult:
+    def step(self, actions: Sequence[int] | np.ndarray, idx: Sequence[int] | np.ndarray | None = None) -> StepResult:
         """One step for robots ``idx``; all or nothing: bad input moves no world."""
         idx, parts = self._split(idx)
         actions = check_step_actions(actions, idx.shape[0], self.robot.n_actions)
-        finished = [int(idx[where[i]]) for k, where, local in parts
-                    for i in np.flatnonzero(self.worlds[k].done[local])]
+        finished = [int(idx[where[i]]) for k, where, local in parts for i in np.flatnonzero(self.worlds[k].done[local])]
         if finished:
             raise RuntimeError(f"step: robots {sorted(finished)} finished their episode; reset them first")
         n = idx.size
-        out = StepResult(observation=np.empty((n, 2 + self.robot.n_sensors)), reward=np.empty(n),
-                         terminated=np.empty(n, dtype=bool), truncated=np.empty(n, dtype=bool),
-                         outcome=np.empty(n, dtype=np.int64))
+        out = StepResult(
+            observation=np.empty((n, 2 + self.robot.n_sensors)),
+            reward=np.empty(n),
+            terminated=np.empty(n, dtype=bool),
+            truncated=np.empty(n, dtype=bool),
+            outcome=np.empty(n, dtype=np.int64),
+        )
         for k, where, local in parts:
             part = self.worlds[k].step(actions[where], local)
             for name in _STEP_FIELDS:
@@ -126,7 +132,7 @@ class WorldGroup:
         for w in self.worlds:
             w.close()
 
-    def __enter__(self) -> "WorldGroup":
+    def __enter__(self) -> WorldGroup:
         return self
 
     def __exit__(self, *exc: object) -> None:

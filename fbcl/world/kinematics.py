@@ -12,9 +12,15 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return np.pi - np.mod(np.pi - angle, 2 * np.pi)
 
 
-def integrate(x: np.ndarray, y: np.ndarray, heading: np.ndarray, left: np.ndarray,
-              right: np.ndarray, axle_length: float, dt: float
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def integrate(
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    left: np.ndarray,
+    right: np.ndarray,
+    axle_length: float,
+    dt: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pose after ``dt`` seconds at constant wheel speeds (m/s), integrated exactly (no Euler)."""
     v = 0.5 * (left + right)
     w = (right - left) / axle_length

@@ -7,8 +7,9 @@ The numbers live in conf/robot/*.yaml and conf/world/*.yaml; this module only co
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -57,17 +58,15 @@ class RobotSpec:
         for i, name in enumerate(names):
             name_u = str(name).upper()
             if name_u not in self.action_names:
-                raise ConfigError(f"{key}[{i}]: unknown action {name!r}; allowed: "
-                                  f"{list(self.action_names)}")
+                raise ConfigError(f"{key}[{i}]: unknown action {name!r}; allowed: {list(self.action_names)}")
             out.append(self.action_names.index(name_u))
         return np.asarray(out, dtype=np.int64)
 
     @classmethod
-    def from_config(cls, cfg: Any) -> "RobotSpec":
+    def from_config(cls, cfg: Any) -> RobotSpec:
         diameter = float(cfg.diameter)
         axle = float(cfg.axle_length)
-        for key, value in (("diameter", diameter), ("axle_length", axle),
-                           ("sensor_range", float(cfg.sensor_range))):
+        for key, value in (("diameter", diameter), ("axle_length", axle), ("sensor_range", float(cfg.sensor_range))):
             if not value > 0:
                 raise ConfigError(f"robot.{key}: {value} must be > 0 (metres)")
         if not cfg.actions:
@@ -78,8 +77,10 @@ class RobotSpec:
             body = action.linear is not None or action.angular is not None
             wheels = action.left_wheel is not None or action.right_wheel is not None
             if body == wheels:
-                raise ConfigError(f"{where} ({action.name}): give either linear+angular (m/s, rad/s) "
-                                  f"or left_wheel+right_wheel (m/s), not both or neither")
+                raise ConfigError(
+                    f"{where} ({action.name}): give either linear+angular (m/s, rad/s) "
+                    f"or left_wheel+right_wheel (m/s), not both or neither"
+                )
             if body:
                 v = float(action.linear or 0.0)
                 w = float(action.angular or 0.0)
@@ -89,11 +90,16 @@ class RobotSpec:
             names.append(str(action.name).upper())
         if len(set(names)) != len(names):
             raise ConfigError(f"robot.actions: duplicate action names in {names}")
-        return cls(radius=diameter / 2, axle_length=axle,
-                   sensor_angles=np.asarray(list(cfg.sensor_angles), dtype=np.float64),
-                   sensor_range=float(cfg.sensor_range), sensor_height=float(cfg.sensor_height),
-                   body_height=float(cfg.body_height), action_names=tuple(names),
-                   wheel_speeds=np.asarray(speeds, dtype=np.float64))
+        return cls(
+            radius=diameter / 2,
+            axle_length=axle,
+            sensor_angles=np.asarray(list(cfg.sensor_angles), dtype=np.float64),
+            sensor_range=float(cfg.sensor_range),
+            sensor_height=float(cfg.sensor_height),
+            body_height=float(cfg.body_height),
+            action_names=tuple(names),
+            wheel_speeds=np.asarray(speeds, dtype=np.float64),
+        )
 
 
 @dataclass(frozen=True)
@@ -121,39 +127,47 @@ class WorldSpec:
     sync_robot_bodies: bool
 
     @classmethod
-    def from_config(cls, cfg: Any, goal: Sequence[float] | None = None) -> "WorldSpec":
+    def from_config(cls, cfg: Any, goal: Sequence[float] | None = None) -> WorldSpec:
         size = tuple(float(v) for v in cfg.size)
         goal_xy = tuple(float(v) for v in (goal if goal is not None else cfg.goal))
-        checks = [("world.size", size, all(s > 0 for s in size) and len(size) == 2),
-                  ("world.goal_radius", cfg.goal_radius, cfg.goal_radius > 0),
-                  ("world.dt", cfg.dt, cfg.dt > 0),
-                  ("world.max_steps", cfg.max_steps, cfg.max_steps >= 1),
-                  ("world.immobile.window", cfg.immobile.window, cfg.immobile.window >= 1),
-                  ("world.immobile.min_progress", cfg.immobile.min_progress,
-                   cfg.immobile.min_progress >= 0),
-                  ("world.noise.sensor_std", cfg.noise.sensor_std, cfg.noise.sensor_std >= 0),
-                  ("world.noise.wheel_std", cfg.noise.wheel_std, cfg.noise.wheel_std >= 0)]
+        checks = [
+            ("world.size", size, all(s > 0 for s in size) and len(size) == 2),
+            ("world.goal_radius", cfg.goal_radius, cfg.goal_radius > 0),
+            ("world.dt", cfg.dt, cfg.dt > 0),
+            ("world.max_steps", cfg.max_steps, cfg.max_steps >= 1),
+            ("world.immobile.window", cfg.immobile.window, cfg.immobile.window >= 1),
+            ("world.immobile.min_progress", cfg.immobile.min_progress, cfg.immobile.min_progress >= 0),
+            ("world.noise.sensor_std", cfg.noise.sensor_std, cfg.noise.sensor_std >= 0),
+            ("world.noise.wheel_std", cfg.noise.wheel_std, cfg.noise.wheel_std >= 0),
+        ]
         for key, value, ok in checks:
             if not ok:
-                raise ConfigError(f"{key}: {value} is out of range (must be positive; noise and "
-                                  f"min_progress may be 0)")
+                raise ConfigError(f"{key}: {value} is out of range (must be positive; noise and min_progress may be 0)")
         if not (0 < goal_xy[0] < size[0] and 0 < goal_xy[1] < size[1]):
             raise ConfigError(f"goal: {list(goal_xy)} lies outside the arena [0, {size[0]}] x [0, {size[1]}]")
-        return cls(size=size, goal=goal_xy, goal_radius=float(cfg.goal_radius), dt=float(cfg.dt),
-                   max_steps=int(cfg.max_steps), wall_thickness=float(cfg.wall_thickness),
-                   wall_height=float(cfg.wall_height), circle_tolerance=float(cfg.circle_tolerance),
-                   reward_goal=float(cfg.reward.goal), reward_collision=float(cfg.reward.collision),
-                   progress_weight=float(cfg.reward.progress_weight),
-                   reward_step=float(cfg.reward.step),
-                   safe_state_bonus=float(cfg.reward.safe_state_bonus),
-                   reward_immobile=float(cfg.reward.immobile),
-                   immobile_window=int(cfg.immobile.window),
-                   immobile_min_progress=float(cfg.immobile.min_progress),
-                   sensor_noise_std=float(cfg.noise.sensor_std),
-                   wheel_noise_std=float(cfg.noise.wheel_std),
-                   start_clearance=float(cfg.start.clearance),
-                   start_min_goal_distance=float(cfg.start.min_goal_distance),
-                   sync_robot_bodies=bool(cfg.sync_robot_bodies))
+        return cls(
+            size=size,
+            goal=goal_xy,
+            goal_radius=float(cfg.goal_radius),
+            dt=float(cfg.dt),
+            max_steps=int(cfg.max_steps),
+            wall_thickness=float(cfg.wall_thickness),
+            wall_height=float(cfg.wall_height),
+            circle_tolerance=float(cfg.circle_tolerance),
+            reward_goal=float(cfg.reward.goal),
+            reward_collision=float(cfg.reward.collision),
+            progress_weight=float(cfg.reward.progress_weight),
+            reward_step=float(cfg.reward.step),
+            safe_state_bonus=float(cfg.reward.safe_state_bonus),
+            reward_immobile=float(cfg.reward.immobile),
+            immobile_window=int(cfg.immobile.window),
+            immobile_min_progress=float(cfg.immobile.min_progress),
+            sensor_noise_std=float(cfg.noise.sensor_std),
+            wheel_noise_std=float(cfg.noise.wheel_std),
+            start_clearance=float(cfg.start.clearance),
+            start_min_goal_distance=float(cfg.start.min_goal_distance),
+            sync_robot_bodies=bool(cfg.sync_robot_bodies),
+        )
 
     @property
     def max_goal_distance(self) -> float:

@@ -6,5 +6,14 @@ from fbcl.agents.dqn.agent import Counters, DQNAgent
 from fbcl.agents.dqn.checkpoint import CHECKPOINT_FORMAT, check_compatible, load_checkpoint, load_greedy_policy
 from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network, observation_scale
 
-__all__ = ["CHECKPOINT_FORMAT", "Counters", "DQNAgent", "GreedyPolicy", "build_q_network", "check_compatible",
-           "load_checkpoint", "load_greedy_policy", "observation_scale"]
+__all__ = [
+    "CHECKPOINT_FORMAT",
+    "Counters",
+    "DQNAgent",
+    "GreedyPolicy",
+    "build_q_network",
+    "check_compatible",
+    "load_checkpoint",
+    "load_greedy_policy",
+    "observation_scale",
+]

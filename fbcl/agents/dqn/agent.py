@@ -50,8 +50,9 @@ class DQNAgent:
     ``cfg`` is checked (:func:`fbcl.config.agent.check_agent_config`) before anything is built.
     """
 
-    def __init__(self, cfg: AgentConfig, obs_dim: int, n_actions: int, scale: torch.Tensor,
-                 device: str = "cpu") -> None:
+    def __init__(
+        self, cfg: AgentConfig, obs_dim: int, n_actions: int, scale: torch.Tensor, device: str = "cpu"
+    ) -> None:
         check_agent_config(cfg)
         self.cfg = cfg
         self.obs_dim, self.n_actions = obs_dim, n_actions
@@ -59,11 +60,17 @@ class DQNAgent:
         self.q_network = build_q_network(obs_dim, n_actions, list(cfg.hidden), cfg.activation, scale).to(self.device)
         spec = Categorical(n_actions, device=self.device)
         self.actor = QValueActor(self.q_network, in_keys=[STACK_KEY], spec=spec)
-        self.exploration = EGreedyModule(spec, eps_init=cfg.eps_init, eps_end=cfg.eps_final,
-                                         annealing_num_steps=cfg.eps_anneal_frames)
+        self.exploration = EGreedyModule(
+            spec, eps_init=cfg.eps_init, eps_end=cfg.eps_final, annealing_num_steps=cfg.eps_anneal_frames
+        )
         self.policy = TensorDictSequential(self.actor, self.exploration)  # what the collector plays
-        self.loss = FusedDQNLoss(self.actor, loss_function=cfg.loss, double_dqn=cfg.double_dqn, gamma=cfg.gamma,
-                                 advantage_learning=cfg.advantage_learning)
+        self.loss = FusedDQNLoss(
+            self.actor,
+            loss_function=cfg.loss,
+            double_dqn=cfg.double_dqn,
+            gamma=cfg.gamma,
+            advantage_learning=cfg.advantage_learning,
+        )
         self.target_updater = HardUpdate(self.loss, value_network_update_interval=cfg.target_update_interval)
         self.n_step = NStepAccumulator(cfg.n_step, cfg.gamma)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=cfg.lr)

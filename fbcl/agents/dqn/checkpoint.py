@@ -25,11 +25,15 @@ def check_compatible(state: Any, obs_dim: int, n_actions: int, source: str) -> N
         found = state.get("format") if isinstance(state, dict) else None
         raise ConfigError(f"{source}: not an fbcl DQN checkpoint (format {found!r}, expected {CHECKPOINT_FORMAT!r})")
     if int(state["obs_dim"]) != obs_dim or int(state["n_actions"]) != n_actions:
-        raise ConfigError(f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
-                          f"gives {state['n_actions']} actions, but this robot has {obs_dim} and {n_actions}")
+        raise ConfigError(
+            f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
+            f"gives {state['n_actions']} actions, but this robot has {obs_dim} and {n_actions}"
+        )
     if state["agent_cfg"].get("dueling"):
-        raise ConfigError(f"{source}: the checkpoint has a dueling head, an option fbcl no longer builds "
-                          f"(measured worse; docs/results.md)")
+        raise ConfigError(
+            f"{source}: the checkpoint has a dueling head, an option fbcl no longer builds "
+            f"(measured worse; docs/results.md)"
+        )
 
 
 def local_checkpoint(path_or_uri: str | None, cfg: Any = None) -> Path:
@@ -53,14 +57,16 @@ def load_checkpoint(path_or_uri: str, obs_dim: int, n_actions: int, cfg: Any = N
         state = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises several types for non-checkpoint files
         first = str(exc).splitlines()[0] if str(exc) else ""
-        raise ConfigError(f"policy.path: {str(path_or_uri)!r} is not a loadable checkpoint "
-                          f"({exc.__class__.__name__}: {first})") from None
+        raise ConfigError(
+            f"policy.path: {str(path_or_uri)!r} is not a loadable checkpoint ({exc.__class__.__name__}: {first})"
+        ) from None
     check_compatible(state, obs_dim, n_actions, source=f"policy.path {str(path_or_uri)!r}")
     return state
 
 
-def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu",
-                       cfg: Any = None) -> GreedyPolicy:
+def load_greedy_policy(
+    path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu", cfg: Any = None
+) -> GreedyPolicy:
     """The greedy policy of a checkpoint, refusing one whose observation or action sizes differ.
 
     ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
@@ -69,8 +75,9 @@ def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: s
     agent_cfg = state["agent_cfg"]
     # checkpoints from before the EMA option hold only the online network, which is what they played
     weights = state["greedy_network"] if "greedy_network" in state else state["q_network"]
-    network = build_q_network(obs_dim, n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"],
-                              weights["0.scale"])
+    network = build_q_network(
+        obs_dim, n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"], weights["0.scale"]
+    )
     network.load_state_dict(weights)
     network.eval().to(device)
     policy = GreedyPolicy(network, device)

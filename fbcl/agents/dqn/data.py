@@ -18,8 +18,14 @@ from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from fbcl.envs import STACK_KEY
 
 # the collector's keys a stored transition keeps
-TRANSITION_KEYS = [STACK_KEY, "action", ("next", STACK_KEY), ("next", "reward"), ("next", "done"),
-                   ("next", "terminated")]
+TRANSITION_KEYS = [
+    STACK_KEY,
+    "action",
+    ("next", STACK_KEY),
+    ("next", "reward"),
+    ("next", "done"),
+    ("next", "terminated"),
+]
 
 
 def new_replay(size: int, device: torch.device) -> TensorDictReplayBuffer:
@@ -46,7 +52,7 @@ class NStepAccumulator:
             return batch
         window = batch if self._tail is None else torch.cat([self._tail, batch], dim=-1)
         ready = window.shape[-1] - (self.n_step - 1)
-        self._tail = window[..., max(ready, 0):].clone()
+        self._tail = window[..., max(ready, 0) :].clone()
         return self._transitions(window, max(ready, 0)) if ready > 0 else None
 
     def flush(self) -> TensorDictBase | None:

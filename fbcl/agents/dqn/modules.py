@@ -36,11 +36,11 @@ def observation_scale(max_goal_distance: float, sensor_range: float, n_sensors: 
     return torch.tensor(one * STACK_FRAMES)
 
 
-def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation: str,
-                    scale: torch.Tensor) -> nn.Module:
+def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation: str, scale: torch.Tensor) -> nn.Module:
     """ObservationScale, then an MLP with ``hidden`` units per layer and one output per action."""
-    head = MLP(in_features=obs_dim, out_features=n_actions, num_cells=list(hidden),
-               activation_class=ACTIVATIONS[activation])
+    head = MLP(
+        in_features=obs_dim, out_features=n_actions, num_cells=list(hidden), activation_class=ACTIVATIONS[activation]
+    )
     return nn.Sequential(ObservationScale(scale), head)
 
 

@@ -19,7 +19,6 @@ from torchrl.objectives import DQNLoss
 from fbcl.envs import STACK_KEY
 
 
-
 class FusedDQNLoss(DQNLoss):
     """DQNLoss (delayed target, optionally double DQN) with advantage learning, on plain tensors.
 
@@ -36,8 +35,9 @@ class FusedDQNLoss(DQNLoss):
     while leaving the greedy action's value alone. α = 0 is plain DQN.
     """
 
-    def __init__(self, actor: QValueActor, *, loss_function: str, double_dqn: bool, gamma: float,
-                 advantage_learning: float) -> None:
+    def __init__(
+        self, actor: QValueActor, *, loss_function: str, double_dqn: bool, gamma: float, advantage_learning: float
+    ) -> None:
         super().__init__(actor, loss_function=loss_function, delay_value=True, double_dqn=double_dqn)
         self.make_value_estimator(gamma=gamma)  # the parent's forward, the tests' reference
         self.discount = float(gamma)
@@ -73,7 +73,9 @@ class FusedDQNLoss(DQNLoss):
                 next_value = next_target_q.max(-1).values
             if alpha > 0.0:
                 start_target_q = target_q[n:]
-                reward = reward - alpha * (start_target_q.max(-1).values - start_target_q.gather(-1, action).squeeze(-1))
+                reward = reward - alpha * (
+                    start_target_q.max(-1).values - start_target_q.gather(-1, action).squeeze(-1)
+                )
             target = reward + discount * not_terminated * next_value
         predicted = q_network(obs).gather(-1, action).squeeze(-1)
         if self.loss_function == "smooth_l1":

@@ -14,6 +14,7 @@ import logging
 import os
 import sys
 from types import ModuleType
+from typing import NoReturn
 
 COMMANDS = {
     "train": "fbcl.commands.train",
@@ -60,7 +61,7 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     job = f"{command}-{verb}" if verb else command
     name = f"{command} {verb}" if verb else command
 
-    def refuse(exc: ConfigError, logged: bool = True) -> None:
+    def refuse(exc: ConfigError, logged: bool = True) -> NoReturn:
         if logged:  # into the job's log (Hydra configures logging for a job only)
             log.error("%s", exc)
         sys.stderr.write(f"fbcl {job}: error: {exc}\n")

@@ -18,7 +18,7 @@ from __future__ import annotations
 import logging
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from fbcl.errors import ConfigError
 
@@ -35,7 +35,12 @@ ORANGE = "#ff7f0e"  # timeout
 PURPLE = "#9467bd"  # immobile
 
 
-def new_figure(figsize: tuple[float, float], *, layout: str | None = None, dpi: float | None = None) -> Figure:
+def new_figure(
+    figsize: tuple[float, float],
+    *,
+    layout: Literal["constrained", "compressed", "tight"] | None = None,
+    dpi: float | None = None,
+) -> Figure:
     """A pyplot-free Figure of ``figsize`` inches with the Agg canvas attached.
 
     ``layout``: matplotlib's layout engine ("constrained", "tight") or None (the caller places the

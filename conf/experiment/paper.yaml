@@ -15,7 +15,7 @@ world:
   max_steps: 1000              # T_step
   goal_radius: 0.1             # ε_goal
   reward:
-    progress_weight: 100.0     # ω: not in the paper; 100 (DESIGN.md's pre-study used 100 with γ 0.95)
+    progress_weight: 100.0     # ω: not in the paper; 100 (the pre-study's value with γ 0.95, docs/architecture.md)
     immobile: 0.0              # the paper gives no reward for a local minimum (the CPU profile's -100 is off)
 agent:
   eps_init: 1.0                # ε_init: not in the paper (Table 3 leaves it blank)

@@ -5,9 +5,8 @@
 # some obstacles dropped or resized (a duplicate cannot sit 1 cm from its source, so counts above
 # the parent's mostly end in a restart with a new count; about half the draws).
 # The price: a child is close to the validation layout it came from, so the training layouts say
-# less about layouts the curriculum never failed in. Measured (30-minute runs, docs/results.md):
-# over seeds 0-2 the furthest networks' mean V1..V9 was 0.935 (paper σ: 0.892), the last ones'
-# 0.914 (0.780); on the same seeds 1 and 2, 0.943 and 0.950 against 0.810 and 0.981.
+# less about layouts the curriculum never failed in. Chosen by measurement over 3 seeds against
+# the paper's σ (docs/results.md).
 sigma_n: 8.0        # obstacles, std of the count change round(N(0, σ_n²)); as the paper
 sigma_x: 0.01       # m, std of each centre's x jitter
 sigma_y: 0.01       # m, std of each centre's y jitter

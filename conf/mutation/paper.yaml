@@ -1,6 +1,6 @@
 # Algorithm 2 (paper V-C, Table 3): a new training layout from a failed validation layout.
 # Table 3 prints variances (σ_n² = 64, σ_x² = σ_y² = 0.1 m², σ_r² = 0.01 m²); the position and size
-# terms are read as standard deviations (DESIGN.md "Layouts"; fbcl/config/mutation.py).
+# terms are read as standard deviations (docs/architecture.md "Reading the paper"; fbcl/config/mutation.py).
 sigma_n: 8.0        # obstacles, std of the count change round(N(0, σ_n²)); sqrt(64)
 sigma_x: 0.1        # m, std of each centre's x jitter
 sigma_y: 0.1        # m, std of each centre's y jitter

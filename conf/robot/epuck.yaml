@@ -1,4 +1,4 @@
-# The e-puck (paper V-A, VI-A; DESIGN.md "The world"). Every robot constant lives here.
+# The e-puck (paper V-A, VI-A; docs/architecture.md "The world"). Every robot constant lives here.
 name: epuck
 diameter: 0.07          # m, body disc
 axle_length: 0.052      # m, wheel separation

@@ -12,15 +12,14 @@ reward:
   goal: 100.0             # on reaching the goal
   collision: -100.0       # on touching an obstacle or a wall
   # ω: reward per metre gained toward the goal, ω·(d_t − d_{t+1}). The paper gives no value;
-  # 500 is what learned best in DESIGN.md's pre-study (ω = 100 with γ = 0.95 learned little).
+  # 500 is what learned best in the pre-study (docs/architecture.md; ω = 100 with γ = 0.95 learned little).
   progress_weight: 500.0
   step: -1.0              # every step
   safe_state_bonus: 0.0   # per step with no obstacle in sight; the paper used +5 in T2. Off:
                           # with +5 > −1 per step it pays to wander.
   # On an episode cut as immobile (not in the paper): a local minimum punished as hard as a
-  # collision. The greedy policy's commonest failure is dithering TR/TL in front of an obstacle;
-  # with advantage learning (agent.advantage_learning) this penalty lifted the 4-round mean from
-  # 0.78 to 0.91 (seed 0; alone, without advantage learning, it collapsed to 0.04).
+  # collision, against the greedy policy's commonest failure (dithering TR/TL in front of an
+  # obstacle). Only together with agent.advantage_learning (docs/results.md, session 3).
   immobile: -100.0
 immobile:                 # a "local minimum": truncate when stuck
   window: 150             # W, steps without progress
@@ -32,6 +31,6 @@ start:
   clearance: 0.02         # m, free space around a random start pose
   min_goal_distance: 0.3  # m, random training starts keep this far from the goal
 # Give the robots Bullet bodies that follow them (for inspection with a GUI or debug tools).
-# Off by default: rays ignore them anyway (collision masks) but pay for passing near them
-# (3200 rays among 400 robot bodies: 28 ms a batch instead of 1.8 ms).
+# Off by default: rays ignore them anyway (collision masks) but are far slower near them
+# (docs/benchmarks.md).
 sync_robot_bodies: false

@@ -150,6 +150,7 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
     else:  # checkpoint: torch is imported only here
         from fbcl.agents.dqn.checkpoint import load_greedy_policy
 
+        assert pcfg.path is not None  # check_policy_config refused a checkpoint policy without one
         device = pcfg.device or str(cfg.device)
         policy = load_greedy_policy(
             pcfg.path, robot.stack_dim, robot.n_actions, device=device, cfg=cfg

@@ -15,6 +15,8 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -212,7 +214,7 @@ def _read(path: Path) -> dict[str, Any]:
     return data
 
 
-def _check_one(cfg: DictConfig, label: str, load) -> dict[str, Any]:
+def _check_one(cfg: DictConfig, label: str, load: Callable[[], Layout]) -> dict[str, Any]:
     arena = arena_params(cfg)
     record: dict[str, Any] = {"name": label, "violations": []}
     try:
@@ -246,20 +248,25 @@ def _check_one(cfg: DictConfig, label: str, load) -> dict[str, Any]:
     return record
 
 
+def _conf_layout(path: Path) -> Layout:
+    """A conf/obstacles/ file's layout, unchecked (``check`` reports its problems itself)."""
+    return layout_from_config(_read(path), check=False)
+
+
 def _check(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.model import is_layout_file
     from fbcl.layouts.suite import available_layouts
 
-    targets = []
+    targets: list[tuple[str, Callable[[], Layout]]] = []
     if cfg.obstacles.file:
         path = str(cfg.obstacles.file)
         targets.append((path, lambda: load_layout_file(path)))
     else:
-        for name, path in available_layouts().items():
-            targets.append((name, lambda p=path: layout_from_config(_read(p), check=False)))
+        for name, conf_file in available_layouts().items():
+            targets.append((name, partial(_conf_layout, conf_file)))
         for ref in cfg.validation.envs:  # a user's suite may list layout files too
             if is_layout_file(ref):
-                targets.append((str(ref), lambda r=str(ref): load_layout_file(r)))
+                targets.append((str(ref), partial(load_layout_file, str(ref))))
     records = [_check_one(cfg, label, load) for label, load in targets]
     rows = [
         (
@@ -323,6 +330,7 @@ def _show(cfg: DictConfig) -> dict[str, Any]:
     from fbcl.layouts.render import render_layout_png
 
     out = output_path(cfg, (".png",), what="picture", required="layout.png")
+    assert out is not None  # required
     layout = _layout(cfg)
     arena = arena_params(cfg)
     starts, moved = _suite_starts(cfg, layout)
@@ -368,6 +376,7 @@ def _mutate(cfg: DictConfig) -> dict[str, Any]:
     else:
         show(child.to_yaml().rstrip())
     src = child.source
+    assert src is not None  # mutate_layout records how it made the child
     show(
         format_table(
             [
@@ -399,12 +408,14 @@ def _gallery(cfg: DictConfig) -> dict[str, Any]:
         required="docs/img/layouts",
         directory="the gallery writes one PNG per layout plus training.png and validation.png",
     )
+    assert out is not None  # required
     suite_envs(cfg.validation)
     arena = arena_params(cfg)
     draw = {"size": arena["size"], "goal": arena["goal"], "goal_radius": arena["goal_radius"]}
     training = [resolve_layout_ref(n, **arena) for n in TRAINING]
     validation = load_suite(cfg.validation, **arena)
-    rows, files = [], []
+    rows: list[tuple[str, str, int, int | str, str, int]] = []  # the "moved starts" column: "-" for training
+    files: list[str] = []
     for layout in training:
         path = render_layout_png(layout, out / f"{layout.name.lower()}.png", **draw)
         rows.append((layout.name, "training", len(layout.obstacles), "-", str(path), path.stat().st_size // 1024))

@@ -90,7 +90,8 @@ def policy_reads(kind: str) -> tuple[set[str], dict[str, Why]]:
 
     if kind not in POLICY_KINDS:  # an unknown kind: let the policy check name it
         return {"policy"}, {}
-    keys, why = set(), {}
+    keys: set[str] = set()
+    why: dict[str, Why] = {}
     for f in dataclasses.fields(PolicyConfig):
         owner = POLICY_FIELD_KIND.get(f.name, kind)
         if owner == kind:
@@ -117,8 +118,8 @@ def _override(text: str) -> tuple[str, str | None, bool]:
         key = o.package  # group@package=option lands at the package
     if o.is_sweep_override():
         return key, None, True
-    value = o.value()
-    return key, value if isinstance(value, str) else None, False
+    parsed = o.value()
+    return key, parsed if isinstance(parsed, str) else None, False
 
 
 def unread_overrides(overrides: Sequence[str], reads: Reads, job: str) -> list[str]:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -28,6 +28,9 @@ from fbcl.commands.overrides import Reads, Why, policy_reads
 from fbcl.errors import ConfigError
 from fbcl.world.arena import World
 from fbcl.world.robot import OUTCOMES, RobotSpec, specs_from_config
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 SUMMARY = "drive robots by scripted actions (rollout.actions) or a policy (policy=apf|checkpoint); JSON or PNG out"
 log = logging.getLogger(__name__)
@@ -83,7 +86,7 @@ def _starts(cfg: DictConfig) -> np.ndarray:
     return arr
 
 
-def _step_record(world, i: int, reward: float, done: bool, outcome: int) -> dict[str, Any]:
+def _step_record(world: World, i: int | np.integer, reward: float, done: bool, outcome: int) -> dict[str, Any]:
     return {
         "x": float(world.x[i]),
         "y": float(world.y[i]),
@@ -145,6 +148,7 @@ def _policy_driven(
                 for i in active:
                     trajectories[i].append({**_step_record(world, i, 0.0, False, 0), "action": None})
                 continue
+            assert actions is not None and done is not None  # given with every step's result
             for k, i in enumerate(active):  # a handful of robots: per-robot records are fine here
                 trajectories[i].append(
                     {
@@ -156,7 +160,9 @@ def _policy_driven(
     return payload, trajectories, world
 
 
-def _figure(path: Path, world: World, starts: np.ndarray, trajectories: list[list[dict[str, Any]]], title: str) -> Path:
+def _figure(
+    path: Path, world: World, starts: np.ndarray, trajectories: list[list[dict[str, Any]]], title: str
+) -> Figure:
     from fbcl.evaluation.figures import rollout_figure
 
     paths = [np.array([[s["x"], s["y"]] for s in steps]) for steps in trajectories]

@@ -71,10 +71,10 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
             f"curriculum.final_network={cfg.curriculum.final_network}); "
             f"the last network (round {result.rounds}) beside it"
         )
-        rows = [(name, rate, result.last[name]) for name, rate in result.final.items()]
+        both = [(name, rate, result.last[name]) for name, rate in result.final.items()]
         show(
             format_table(
-                rows + [("mean", result.mean_success_rate, result.last_mean_success_rate)],
+                both + [("mean", result.mean_success_rate, result.last_mean_success_rate)],
                 ["layout", "final_success_rate", "last_network"],
             )
         )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
@@ -55,4 +55,4 @@ def schema_defaults() -> dict[str, Any]:
     """The typed schema's defaults as a plain resolved container (what a config is hashed against)."""
     out = OmegaConf.to_container(OmegaConf.structured(FbclConfig), resolve=True)
     assert isinstance(out, dict)
-    return out
+    return cast(dict[str, Any], out)  # omegaconf types keys as DictKeyType; a structured config's are str

@@ -29,6 +29,18 @@ def passes(success_rate: float, p_success: float) -> bool:
     return float(success_rate) >= float(p_success) - _RATE_TOL
 
 
+# Typed ``object`` on purpose: checks of ``int``/``float``-annotated arguments must not be narrowed
+# away (for typeshed, int is no Integral and float no Real, so mypy skipped the code after them).
+def _is_integer(value: object) -> bool:
+    """An integral number that is not a bool (numpy integers too)."""
+    return not isinstance(value, bool) and isinstance(value, numbers.Integral)
+
+
+def _is_real(value: object) -> bool:
+    """A real number that is not a bool (numpy floats and integers too)."""
+    return not isinstance(value, bool) and isinstance(value, numbers.Real)
+
+
 def _check_rate(name: str, rate: Any) -> float:
     if (
         isinstance(rate, bool)
@@ -85,7 +97,7 @@ def derive_layout_seed(run_seed: int, round: int) -> int:
     versions, platforms and processes (unlike hash()), so a resumed run generates the same layouts.
     """
     for key, value in (("run_seed", run_seed), ("round", round)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        if not _is_integer(value):
             raise ValueError(f"derive_layout_seed: {key}={value!r} must be an integer")
     if round < 1:
         raise ValueError(f"derive_layout_seed: round={round!r} must be >= 1 (rounds count from 1)")
@@ -235,25 +247,25 @@ class CurriculumController:
     """
 
     def __init__(
-        self, cfg: Any, validation_envs: Sequence[str], run_seed: int = 0, obstacles: str | None = None
+        self, cfg: Any, validation_envs: Iterable[str], run_seed: int = 0, obstacles: str | None = None
     ) -> None:
         if validation_envs is not None and not isinstance(validation_envs, (str, bytes, Sequence)):
             validation_envs = list(validation_envs)  # read twice below
         self.config: CurriculumConfig = validate_curriculum_config(cfg, validation_envs)
-        if isinstance(run_seed, bool) or not isinstance(run_seed, numbers.Integral):
+        if not _is_integer(run_seed):
             raise ValueError(f"run_seed: {run_seed!r} must be an integer")
-        self.run_seed = int(run_seed)
+        self.run_seed: int = int(run_seed)
         refs = [str(r).strip() for r in validation_envs]
-        self._order = tuple(canonical_layout_name(r) for r in refs)
-        self._val_sources = dict(zip(self._order, refs))
-        self._plan = self._make_plan(obstacles)
-        self._round = 0
+        self._order: tuple[str, ...] = tuple(canonical_layout_name(r) for r in refs)
+        self._val_sources: dict[str, str] = dict(zip(self._order, refs))
+        self._plan: list[TrainingLayout] = self._make_plan(obstacles)
+        self._round: int = 0
         self._layouts: list[TrainingLayout] = [self._plan[0]]
-        self._rounds_in_layout = 0  # completed rounds trained in the current layout
+        self._rounds_in_layout: int = 0  # completed rounds trained in the current layout
         self._passed: set[str] = set()
-        self._frames = 0
-        self._wall_s = 0.0
-        self._finished = False
+        self._frames: int = 0
+        self._wall_s: float = 0.0
+        self._finished: bool = False
         self._decisions: list[Decision] = []
 
     def _make_plan(self, obstacles: str | None) -> list[TrainingLayout]:
@@ -394,14 +406,9 @@ class CurriculumController:
             raise RuntimeError(
                 f"decide: the curriculum already finished at round {self._round} ({self._decisions[-1].action})"
             )
-        if isinstance(frames, bool) or not isinstance(frames, numbers.Integral) or frames < self._frames:
+        if not _is_integer(frames) or frames < self._frames:
             raise ValueError(f"decide: frames={frames!r} must be an integer total >= the last one ({self._frames})")
-        if (
-            isinstance(wall_s, bool)
-            or not isinstance(wall_s, numbers.Real)
-            or not math.isfinite(wall_s)
-            or wall_s < self._wall_s
-        ):
+        if not _is_real(wall_s) or not math.isfinite(wall_s) or wall_s < self._wall_s:
             raise ValueError(f"decide: wall_s={wall_s!r} must be a total in seconds >= the last one ({self._wall_s})")
         played = self._check_validated(validated)
         cfg, p = self.config, self.p_success
@@ -504,6 +511,7 @@ class CurriculumController:
         self._frames, self._wall_s = int(frames), float(wall_s)
         self._passed.update(n for n, r in played if passes(r, p))
         if action in ("new_env", "advance"):
+            assert next_layout is not None  # both actions chose the next layout above
             self._layouts.append(next_layout)
             self._rounds_in_layout = 0
         else:
@@ -521,10 +529,10 @@ class CurriculumController:
                 f"attach_layout: the last decision is {'none' if last is None else repr(last.action)}, not new_env"
             )
         done = last.with_layout(path, parent=parent, seed=seed)
+        ref = done.layout
+        assert ref is not None  # with_layout always sets it
         self._decisions[-1] = done
-        self._layouts[-1] = replace(
-            self._layouts[-1], parent=done.layout.parent, seed=done.layout.seed, path=done.layout.path
-        )
+        self._layouts[-1] = replace(self._layouts[-1], parent=ref.parent, seed=ref.seed, path=ref.path)
         return done
 
     # -- resume ------------------------------------------------------------------------------

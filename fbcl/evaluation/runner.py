@@ -103,7 +103,7 @@ def evaluate_layout(
     if n == 0:
         raise ConfigError(f"layout {getattr(layout, 'name', '?')}: no start positions to validate from")
     own_world = not isinstance(source, World)
-    if own_world:
+    if not isinstance(source, World):  # = own_world, spelled out for the type checker
         if layout is None:
             raise ValueError("evaluate_layout: a layout is needed unless a World is given")
         robot, spec = specs_from_config(source, layout) if isinstance(source, DictConfig) else source
@@ -137,7 +137,10 @@ def evaluate_layout(
             if keep_trajectories:
                 path[t, active, 0] = world.x[active]
                 path[t, active, 1] = world.y[active]
-            if result is not None and done.any():
+            if result is None:  # the start state
+                continue
+            assert actions is not None and done is not None  # given with every step's result
+            if done.any():
                 finished = active[done]
                 outcome[finished] = result.outcome[done]
                 steps[finished] = t
@@ -156,7 +159,7 @@ def evaluate_layout(
             wall_s=time.perf_counter() - t0,
             goal=goal,
             goal_radius=world.spec.goal_radius,
-            size=tuple(world.spec.size),
+            size=(world.spec.size[0], world.spec.size[1]),
             max_steps=limit,
             trajectories=trajectories,
             end_poses=end_poses,

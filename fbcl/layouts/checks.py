@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import cast
 
 import numpy as np
 
@@ -99,9 +100,9 @@ def layout_violations(
     need = goal_radius + robot_radius
     if obstacles:
         dist = point_distances(np.array([[gx, gy]]), obstacles)[0]
-        for i in np.nonzero(dist < need - TOL)[0]:
+        for hit in np.nonzero(dist < need - TOL)[0]:
             out.append(
-                f"goal region blocked: {_describe(obstacles[i], int(i))} is {dist[i]:.4f} m "
+                f"goal region blocked: {_describe(obstacles[hit], int(hit))} is {dist[hit]:.4f} m "
                 f"from the goal [{gx:g}, {gy:g}]; the goal region needs {need:g} m clear "
                 f"(goal_radius {goal_radius:g} + robot_radius {robot_radius:g})"
             )
@@ -115,10 +116,10 @@ def layout_violations(
             out.append(f"{label}: the robot disc (radius {robot_radius:g} m) touches a wall (clearance {walls:.4f} m)")
         if obstacles:
             dist = point_distances(np.array([[x, y]]), obstacles)[0] - robot_radius
-            for i in np.nonzero(dist <= 0)[0]:
+            for hit in np.nonzero(dist <= 0)[0]:
                 out.append(
                     f"{label}: the robot disc (radius {robot_radius:g} m) is inside or "
-                    f"touching {_describe(obstacles[i], int(i))} (clearance {dist[i]:.4f} m)"
+                    f"touching {_describe(obstacles[hit], int(hit))} (clearance {dist[hit]:.4f} m)"
                 )
     return out
 
@@ -229,7 +230,8 @@ def straight_line_blocked(
     near = np.full(len(pts), np.inf)
     for o in layout.obstacles:
         near = np.minimum(near, point_distances(pts, [o])[:, 0])
-    return (near.reshape(len(starts), m) <= robot_radius).any(axis=1)
+    # numpy's stubs type any(axis=...) as "bool | ndarray"; along an axis of a 2-D array it is an array
+    return cast(np.ndarray, (near.reshape(len(starts), m) <= robot_radius).any(axis=1))
 
 
 # ---------------------------------------------------------------------------------------- placing
@@ -298,11 +300,13 @@ class Placer:
             if d < self.goal_clearance - TOL:
                 return f"{d:.4f} m from the goal < {self.goal_clearance:g} m (blocks the goal)"
         if len(self.keepout):
-            d = point_distances(self.keepout[:, :2], [o])[:, 0]
-            bad = np.nonzero(d < self.keepout[:, 2] - TOL)[0]
+            dk = point_distances(self.keepout[:, :2], [o])[:, 0]
+            bad = np.nonzero(dk < self.keepout[:, 2] - TOL)[0]
             if bad.size:
                 k = int(bad[0])
-                return f"{d[k]:.4f} m from the kept-out point {self.keepout[k, :2].tolist()} < {self.keepout[k, 2]:g} m"
+                return (
+                    f"{dk[k]:.4f} m from the kept-out point {self.keepout[k, :2].tolist()} < {self.keepout[k, 2]:g} m"
+                )
         if self.obstacles:
             dist = np.hypot(self._xy[:, 0] - o.x, self._xy[:, 1] - o.y)
             lower = dist - self._outer - bounding_radius(o)

@@ -193,12 +193,14 @@ def _parse_field(kind: str, value: Any, key: str, name: str) -> Any:
 
 def normalize(generator: Mapping[str, Any], name: str = "LAYOUT") -> dict[str, Any]:
     """The generator config with every field type-checked and defaults filled (what ``source`` records)."""
+    fields: object = generator
     if hasattr(generator, "_content"):  # an OmegaConf node
         from omegaconf import OmegaConf
 
-        generator = OmegaConf.to_container(generator, resolve=True)
-    if not isinstance(generator, Mapping):
-        raise _err(name, f"expected a mapping like {{kind: scattered, seed: 0, ...}}, got {generator!r}")
+        fields = OmegaConf.to_container(generator, resolve=True)
+    if not isinstance(fields, Mapping):
+        raise _err(name, f"expected a mapping like {{kind: scattered, seed: 0, ...}}, got {fields!r}")
+    generator = fields
     kind = generator.get("kind")
     if kind not in KINDS:
         raise _err(name, f"generator.kind: {kind!r} is not a generator kind; allowed: {sorted(KINDS)}")
@@ -474,11 +476,13 @@ def _mixed(
             raise _err(name, f"generator.{size_key} is needed (m, or [min, max]) for {count_key}={cfg[count_key]}")
     shapes: list[Obstacle] = []
     if cfg["circles"]:
-        shapes += [Circle(0.0, 0.0, _r(r, dec)) for r in rng.uniform(*cfg["radius"], cfg["circles"])]
+        r_lo, r_hi = cfg["radius"]  # ranges are [lo, hi] once normalized
+        shapes += [Circle(0.0, 0.0, _r(r, dec)) for r in rng.uniform(r_lo, r_hi, cfg["circles"])]
     if cfg["rectangles"]:
-        sides = np.round(rng.uniform(*cfg["side"], (cfg["rectangles"], 2)), dec)
+        (s_lo, s_hi), (y_lo, y_hi) = cfg["side"], cfg["yaw"]
+        sides = np.round(rng.uniform(s_lo, s_hi, (cfg["rectangles"], 2)), dec)
         # rounding may step past the range's end (π rounds up to 3.1416): clip back into it
-        yaws = np.clip(np.round(rng.uniform(*cfg["yaw"], cfg["rectangles"]), dec), *cfg["yaw"])
+        yaws = np.clip(np.round(rng.uniform(y_lo, y_hi, cfg["rectangles"]), dec), y_lo, y_hi)
         shapes += [Rectangle(0.0, 0.0, float(a), float(b), float(y)) for (a, b), y in zip(sides, yaws, strict=True)]
     if any((o.radius if isinstance(o, Circle) else min(o.width, o.height)) <= 0 for o in shapes):
         raise _err(name, f"rounded to {dec} decimals a size becomes 0")

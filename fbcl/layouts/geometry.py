@@ -282,10 +282,10 @@ def _corners(rect: Rectangle) -> np.ndarray:
 
 def obstacle_gap(a: Obstacle, b: Obstacle) -> float:
     """Edge-to-edge gap (m) between two obstacles, exact; negative when they overlap."""
-    if isinstance(a, Circle) and isinstance(b, Circle):
-        # b's centre to circle a, less b's radius
-        return float(circle_distances(np.array([[b.x, b.y]]), *_circle_fields([a]))[2][0, 0]) - b.radius
     if isinstance(a, Circle):
+        if isinstance(b, Circle):
+            # b's centre to circle a, less b's radius
+            return float(circle_distances(np.array([[b.x, b.y]]), *_circle_fields([a]))[2][0, 0]) - b.radius
         return float(rect_point_distance(np.array([[a.x, a.y]]), b)[0]) - a.radius
     if isinstance(b, Circle):
         return float(rect_point_distance(np.array([[b.x, b.y]]), a)[0]) - b.radius

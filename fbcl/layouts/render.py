@@ -31,7 +31,7 @@ def draw_layout(
     goal_radius: float = 0.1,
     starts: np.ndarray | None = None,
     *,
-    moved: Sequence[int] | None = None,
+    moved: Sequence[int] | np.ndarray | None = None,
     wall_thickness: float = 0.05,
     title: str | None = None,
     show_headings: bool = False,
@@ -142,7 +142,7 @@ def render_layout_png(
     size: Sequence[float] = (2, 2),
     goal: Sequence[float] = (1, 1),
     goal_radius: float = 0.1,
-    moved: Sequence[int] | None = None,
+    moved: Sequence[int] | np.ndarray | None = None,
     dpi: int = 110,
     figsize: tuple[float, float] = (3.6, 3.6),
 ) -> Path:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import yaml
 from omegaconf import DictConfig, OmegaConf
@@ -43,7 +43,9 @@ def arena_params(cfg: Any) -> dict[str, Any]:
 
 def _plain(node: Any) -> dict[str, Any]:
     if isinstance(node, DictConfig):
-        return OmegaConf.to_container(node, resolve=True)
+        out = OmegaConf.to_container(node, resolve=True)
+        assert isinstance(out, dict)  # a DictConfig's container is a dict
+        return cast(dict[str, Any], out)  # omegaconf types keys as DictKeyType; a layout config's are str
     if not isinstance(node, Mapping):
         raise LayoutError(f"obstacles: expected a mapping (a layout config), got {node!r}")
     return dict(node)

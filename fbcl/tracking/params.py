@@ -7,7 +7,7 @@ import json
 import logging
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
@@ -37,8 +37,10 @@ def resolved_container(cfg: Any) -> dict[str, Any]:
         if isinstance(cfg, DictConfig) and "hydra" in cfg:
             # hydra's own interpolations only resolve inside a Hydra app; it is bookkeeping anyway.
             # An unresolved copy keeps the other interpolations working once it is gone.
-            node = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
-            node.pop("hydra")
+            unresolved = OmegaConf.create(OmegaConf.to_container(cfg, resolve=False))
+            assert isinstance(unresolved, DictConfig)  # made from a DictConfig's dict
+            unresolved.pop("hydra")
+            node = unresolved
         try:
             out = OmegaConf.to_container(node, resolve=True, enum_to_str=True, throw_on_missing=False)
         except Exception as exc:  # an interpolation that cannot resolve: say which
@@ -54,7 +56,7 @@ def resolved_container(cfg: Any) -> dict[str, Any]:
         raise ConfigError(f"tracking needs a config mapping, got {type(cfg).__name__}")
     if not isinstance(out, dict):
         raise ConfigError(f"tracking needs a config mapping, got {type(out).__name__}")
-    return out
+    return cast(dict[str, Any], out)  # omegaconf types keys as DictKeyType; a config's keys are str
 
 
 def _plain(value: Any) -> Any:

@@ -63,9 +63,11 @@ def logger_config(cfg: Any = None) -> LoggerConfig:
         return node
     try:
         merged = OmegaConf.merge(OmegaConf.structured(LoggerConfig), node)
-        return OmegaConf.to_object(merged)  # type: ignore[return-value]
+        typed = OmegaConf.to_object(merged)
     except Exception as exc:  # unknown key or wrong type: OmegaConf's first line names it
         raise ConfigError(f"logger: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+    assert isinstance(typed, LoggerConfig)  # merged onto the LoggerConfig schema
+    return typed
 
 
 def _sqlite_path(uri: str) -> Path | None:
@@ -190,7 +192,7 @@ def search(
 ) -> list[Run]:
     parts = [tag_filter(tags)] if tags else []
     parts += [f"attributes.status != '{s}'" for s in exclude_statuses]
-    runs = client.search_runs(
+    runs: list[Run] = client.search_runs(  # a PagedList (a list); filtered to a plain one below
         [experiment_id],
         filter_string=" and ".join(parts),
         order_by=[f"attributes.start_time {'ASC' if oldest_first else 'DESC'}"],

@@ -22,7 +22,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 from urllib.parse import urlparse
 from urllib.request import url2pathname
 
@@ -199,7 +199,7 @@ class Tracker:
     def __enter__(self) -> Tracker:
         return self.start()
 
-    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> bool:
+    def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> Literal[False]:
         status, error = _exit_status(exc)
         try:
             self.end(status, error=error)
@@ -324,11 +324,13 @@ class Tracker:
 
     def _on_fluent_stack(self, mlflow: Any) -> bool:
         stack = getattr(mlflow.tracking.fluent, "_active_run_stack", None)  # private: checked, with a fallback
-        try:
-            return any(r.info.run_id == self.run_id for r in stack.get())
-        except Exception:
-            active = mlflow.active_run()
-            return active is not None and active.info.run_id == self.run_id
+        if stack is not None:
+            try:
+                return any(r.info.run_id == self.run_id for r in stack.get())
+            except Exception:
+                pass
+        active = mlflow.active_run()
+        return active is not None and active.info.run_id == self.run_id
 
     def _local_dir(self, job: HydraJob | None, label: str) -> Path:
         """Where local copies (``append_jsonl``) live: ``output_dir=``, the Hydra job's output dir,
@@ -415,6 +417,7 @@ class Tracker:
         """The parent's status sums its children up: RUNNING while any runs, then FAILED if any
         failed, KILLED if any was killed, else FINISHED."""
         parent = self._sweep_parent
+        assert parent is not None  # called only for a run of a sweep
         statuses = {
             r.info.status for r in search(client, self.experiment_id or "0", {TAG_PARENT: parent}, max_results=5000)
         }
@@ -437,16 +440,17 @@ class Tracker:
             signal.signal(signal.SIGTERM, self._prev_sigterm or signal.SIG_DFL)
             self._sigterm_installed = False
 
-    def _require(self, read_only: bool = False) -> MlflowClient:
+    def _require(self, read_only: bool = False) -> tuple[MlflowClient, str]:
+        """The client and the run id, once the run started."""
         # reading a run back (artifacts, metric steps) is fine after it ended; logging is not
         ok_state = self._state in (("running", "ended") if read_only else ("running",))
         if not ok_state or self._client is None or self.run_id is None:
             raise RuntimeError(f"Tracker: no active run ({self._state}); use `with Tracker(cfg, command) as tracker:`")
-        return self._client
+        return self._client, self.run_id
 
-    def _artifact_exists(self, client: MlflowClient, artifact_file: str) -> bool:
+    def _artifact_exists(self, client: MlflowClient, run_id: str, artifact_file: str) -> bool:
         parent = str(Path(artifact_file).parent)
-        listing = client.list_artifacts(self.run_id, None if parent == "." else parent)
+        listing = client.list_artifacts(run_id, None if parent == "." else parent)
         return any(f.path == artifact_file and not f.is_dir for f in listing)
 
     # -- logging ----------------------------------------------------------------------------------
@@ -456,7 +460,7 @@ class Tracker:
         already has a value keeps it (the config hash guarantees they agree where it matters)."""
         if not self.enabled:
             return
-        client = self._require()
+        client, run_id = self._require()
         from mlflow.entities import Param
 
         new: list[Any] = []
@@ -471,20 +475,21 @@ class Tracker:
             new.append(Param(key, text))
             self._logged_params[key] = text
         if new:
-            client.log_batch(self.run_id, params=new)  # chunked by MLflow into batches of 100
+            client.log_batch(run_id, params=new)  # chunked by MLflow into batches of 100
 
     def set_tags(self, tags: Mapping[str, Any]) -> None:
         if not self.enabled:
             return
         from mlflow.entities import RunTag
 
-        self._require().log_batch(self.run_id, tags=[RunTag(k, str(v)[:_MAX_TAG]) for k, v in tags.items()])
+        client, run_id = self._require()
+        client.log_batch(run_id, tags=[RunTag(k, str(v)[:_MAX_TAG]) for k, v in tags.items()])
 
     def log_metrics(self, metrics: Mapping[str, Any], step: int) -> None:
         """One batched call; None values are skipped. Use ``last_step`` to never log a step twice."""
         if not self.enabled:
             return
-        client = self._require()
+        client, run_id = self._require()
         from mlflow.entities import Metric
 
         now = int(time.time() * 1000)
@@ -498,38 +503,41 @@ class Tracker:
                 raise TypeError(f"metric {key!r}: {value!r} is not a number") from None
             batch.append(Metric(key, number, now, int(step)))
         if batch:
-            client.log_batch(self.run_id, metrics=batch)
+            client.log_batch(run_id, metrics=batch)
 
     def last_step(self, metric_key: str) -> int | None:
         """The highest step logged for ``metric_key`` in this run (None: never, or tracking off)."""
         if not self.enabled:
             return None
-        history = self._require(read_only=True).get_metric_history(self.run_id, metric_key)
+        client, run_id = self._require(read_only=True)
+        history = client.get_metric_history(run_id, metric_key)
         return max((m.step for m in history), default=None)
 
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
         """Upload a file (or a folder's contents) under ``artifact_path``; same name overwrites."""
         if not self.enabled:
             return
-        client = self._require()
+        client, run_id = self._require()
         local = Path(path)
         if not local.exists():
             raise FileNotFoundError(f"log_artifact: no such file or folder {str(local)!r}")
         if local.is_dir():
-            client.log_artifacts(self.run_id, str(local), artifact_path)
+            client.log_artifacts(run_id, str(local), artifact_path)
         else:
-            client.log_artifact(self.run_id, str(local), artifact_path)
+            client.log_artifact(run_id, str(local), artifact_path)
 
     def log_dict(self, obj: Any, artifact_file: str) -> None:
         """A mapping or list as JSON (``.json``) or YAML (``.yaml``/``.yml``); numpy values are fine."""
         if not self.enabled:
             return
-        self._require().log_dict(self.run_id, _plain(obj), artifact_file)
+        client, run_id = self._require()
+        client.log_dict(run_id, _plain(obj), artifact_file)
 
     def log_text(self, text: str, artifact_file: str) -> None:
         if not self.enabled:
             return
-        self._require().log_text(self.run_id, text, artifact_file)
+        client, run_id = self._require()
+        client.log_text(run_id, text, artifact_file)
 
     def log_figure(self, fig: Any, artifact_file: str, **save_kwargs: Any) -> None:
         """A matplotlib (or plotly) figure, e.g. ``"plots/success_per_round.png"``.
@@ -539,7 +547,8 @@ class Tracker:
         """
         if not self.enabled:
             return
-        self._require().log_figure(self.run_id, fig, artifact_file, save_kwargs=save_kwargs or None)
+        client, run_id = self._require()
+        client.log_figure(run_id, fig, artifact_file, save_kwargs=save_kwargs or None)
 
     def log_config(self, cfg: Any = None) -> None:
         """The resolved config (without ``hydra``) as ``config/resolved.yaml``."""
@@ -571,7 +580,8 @@ class Tracker:
             os.fsync(fh.fileno())
         if self.enabled:
             parent = str(Path(artifact_file).parent)
-            self._require().log_artifact(self.run_id, str(local), None if parent == "." else parent)
+            client, run_id = self._require()
+            client.log_artifact(run_id, str(local), None if parent == "." else parent)
         return local
 
     def read_jsonl(self, artifact_file: str) -> list[dict[str, Any]]:
@@ -589,8 +599,8 @@ class Tracker:
         return [json.loads(line) for line in text.splitlines() if line.strip()]
 
     def _fetch(self, artifact_file: str, target: Path) -> bool:
-        client = self._require(read_only=True)
-        if not self._artifact_exists(client, artifact_file):
+        client, run_id = self._require(read_only=True)
+        if not self._artifact_exists(client, run_id, artifact_file):
             return False
         with tempfile.TemporaryDirectory() as tmp:
             shutil.copyfile(self.download_artifact(artifact_file, tmp), target)
@@ -600,12 +610,12 @@ class Tracker:
         """A local copy of this run's artifact ``path`` (file or folder)."""
         if not self.enabled:
             raise ConfigError(f"download_artifact({path!r}): MLflow tracking is off (logger.enabled=false)")
-        self._require(read_only=True)
+        _, run_id = self._require(read_only=True)
         import mlflow.artifacts
 
         try:
             local = mlflow.artifacts.download_artifacts(
-                run_id=self.run_id,
+                run_id=run_id,
                 artifact_path=path,
                 dst_path=None if dst_path is None else str(dst_path),
                 tracking_uri=self.tracking_uri,

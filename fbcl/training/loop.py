@@ -204,9 +204,11 @@ class CurriculumTrainer:
     # -------------------------------------------------------------- layouts
     def _load(self, entry: TrainingLayout) -> Layout:
         if entry.origin == "generated":
+            assert entry.path is not None, f"{entry.name}: a generated layout is loaded once saved (attach_layout)"
             return load_layout_file(entry.path)
         if entry.origin == "run_obstacles":
             return layout_from_config(self.cfg.obstacles, **arena_params(self.cfg))
+        assert entry.source is not None, f"{entry.name}: a config layout names its source"
         return resolve_layout_ref(entry.source, **arena_params(self.cfg))
 
     def _make_layout(self, decision: Decision) -> Decision:
@@ -215,9 +217,12 @@ class CurriculumTrainer:
         from fbcl.layouts.mutate import mutate_layout
         from fbcl.layouts.render import render_layout_png
 
+        # a new_env decision names the failed V and the new layout, and proposes a seed
+        assert decision.failed_env is not None and decision.next_training_env is not None
         parent = self.suite_by_name[decision.failed_env]
         spec = self.setup.world
         seed = decision.layout.seed if decision.layout is not None else derive_layout_seed(self.seed, decision.round)
+        assert seed is not None
         layout = mutate_layout(
             parent,
             int(seed),

@@ -80,6 +80,7 @@ class WorldGroup:
         return idx, parts
 
     def seed(self, seed: int | None) -> None:
+        children: list[int | None]
         if seed is None:
             children = [None] * len(self.worlds)
         else:

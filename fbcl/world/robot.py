@@ -143,11 +143,13 @@ class WorldSpec:
         for key, value, ok in checks:
             if not ok:
                 raise ConfigError(f"{key}: {value} is out of range (must be positive; noise and min_progress may be 0)")
+        if len(goal_xy) != 2:
+            raise ConfigError(f"goal: {list(goal_xy)} must be [x, y] (m)")
         if not (0 < goal_xy[0] < size[0] and 0 < goal_xy[1] < size[1]):
             raise ConfigError(f"goal: {list(goal_xy)} lies outside the arena [0, {size[0]}] x [0, {size[1]}]")
         return cls(
-            size=size,
-            goal=goal_xy,
+            size=(size[0], size[1]),
+            goal=(goal_xy[0], goal_xy[1]),
             goal_radius=float(cfg.goal_radius),
             dt=float(cfg.dt),
             max_steps=int(cfg.max_steps),

@@ -149,7 +149,7 @@ class DQNAgent:
     def _update_ema(self) -> None:
         if self.ema_network is None:
             return
-        ema = list(self.ema_network.parameters())
+        ema: list[torch.Tensor] = list(self.ema_network.parameters())
         online = [p.detach() for p in self.q_network.parameters()]
         torch._foreach_lerp_(ema, online, 1.0 - float(self.cfg.ema_decay))
 

@@ -11,14 +11,16 @@ returns with a correct bootstrap when the round ends, and gives the transitions 
 
 from __future__ import annotations
 
+from typing import cast
+
 import torch
-from tensordict import TensorDictBase
+from tensordict import NestedKey, TensorDictBase
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from fbcl.envs import STACK_KEY
 
 # the collector's keys a stored transition keeps
-TRANSITION_KEYS = [
+TRANSITION_KEYS: list[NestedKey] = [
     STACK_KEY,
     "action",
     ("next", STACK_KEY),
@@ -50,7 +52,8 @@ class NStepAccumulator:
     def __call__(self, batch: TensorDictBase) -> TensorDictBase | None:
         if self.n_step == 1:
             return batch
-        window = batch if self._tail is None else torch.cat([self._tail, batch], dim=-1)
+        # torch.cat dispatches to tensordict (__torch_function__); torch's stubs only know Tensors
+        window = batch if self._tail is None else cast(TensorDictBase, torch.cat([self._tail, batch], dim=-1))
         ready = window.shape[-1] - (self.n_step - 1)
         self._tail = window[..., max(ready, 0) :].clone()
         return self._transitions(window, max(ready, 0)) if ready > 0 else None

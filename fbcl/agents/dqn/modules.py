@@ -22,6 +22,8 @@ ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh, "elu": nn.ELU}
 class ObservationScale(nn.Module):
     """Multiplies the SI observation stack by fixed per-feature scales (a buffer, so it is saved)."""
 
+    scale: torch.Tensor  # the buffer registered in __init__
+
     def __init__(self, scale: torch.Tensor) -> None:
         super().__init__()
         self.register_buffer("scale", scale.clone().float())

@@ -16,6 +16,14 @@ REPO = Path(__file__).resolve().parents[1]
 FBCL = str(Path(sys.executable).with_name("fbcl"))
 
 
+def pytest_collection_modifyitems(items):
+    """Every test that runs the ``fbcl`` console script in a subprocess (the ``fbcl_cli`` fixture)
+    is slow: each pays the interpreter's and the imports' start-up. ``pytest -m slow`` runs them."""
+    for item in items:
+        if "fbcl_cli" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _isolated_tracking(tmp_path_factory):
     """Runs that tests start without naming a store go to a throwaway SQLite store, never outputs/."""

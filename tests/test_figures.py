@@ -196,6 +196,7 @@ def test_no_fbcl_source_touches_pyplot():
     assert not offenders
 
 
+@pytest.mark.slow
 def test_importing_every_module_and_drawing_every_figure_leaves_pyplot_unloaded(tmp_path):
     script = f"""
 import importlib, sys

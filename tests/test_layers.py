@@ -142,6 +142,7 @@ print("FAILED", *failures) if failures else print("OK")
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+@pytest.mark.slow
 def test_every_module_imports_alone():
     result = subprocess.run(
         [sys.executable, "-c", _ALONE, *MODULES],

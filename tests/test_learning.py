@@ -15,6 +15,8 @@ from fbcl.evaluation.runner import evaluate_layout
 from fbcl.layouts.suite import resolve_layout_ref
 from fbcl.training.collect import train_round
 
+pytestmark = pytest.mark.slow  # learning takes seconds of training
+
 # A 1 m x 1 m arena with the goal in the middle: the task in miniature, learnable in seconds.
 SMALL_TASK = [
     "world.size=[1.0,1.0]",

@@ -114,6 +114,7 @@ app()
 """
 
 
+@pytest.mark.slow
 def test_real_hydra_multirun(tmp_path, uri, request):
     """Hydra's basic launcher runs the jobs one after another in one process."""
     script = tmp_path / "app.py"

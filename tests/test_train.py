@@ -145,6 +145,7 @@ class _NextSchema(FbclConfig):
     agent: _NextAgentConfig = field(default_factory=_NextAgentConfig)
 
 
+@pytest.mark.slow
 def test_a_release_that_adds_a_config_key_still_resumes_an_interrupted_run(tmp_path, monkeypatch):
     """The resume hash covers what differs from the schema's defaults: a new key with a default
     (in the schema and so in every composed config) leaves it, and the run resumes."""

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 class MutationConfig:
     # Table 3 prints σ_n² = 64, σ_x² = σ_y² = 0.1 m², σ_r² = 0.01 m². Taken literally most radii
     # of a 2.5 cm obstacle come out negative, so the position and size terms are read as standard
-    # deviations (DESIGN.md "Layouts"); σ_n = sqrt(64) = 8.
+    # deviations (docs/architecture.md "Reading the paper"); σ_n = sqrt(64) = 8.
     sigma_n: float = 8.0  # obstacles, std of the count change round(N(0, σ_n²))
     sigma_x: float = 0.1  # m, std of each centre's x jitter
     sigma_y: float = 0.1  # m, std of each centre's y jitter

@@ -85,7 +85,7 @@ class LayoutResult:
     def collisions(self) -> dict[str, dict[str, int]] | None:
         """What the collisions hit, where on the body, and after which action (counts).
 
-        ``hit``: the nearest solid feature at the end pose (fbcl.world.geometry.CONTACT_KINDS);
+        ``hit``: the nearest solid feature at the end pose (fbcl.layouts.geometry.CONTACT_KINDS);
         ``body``: the contact's bearing from the heading, ``front`` within ±45°, ``rear`` beyond
         ±135°, else ``side``; ``last_action``: the action of the colliding step. None without end
         poses (results built by hand).

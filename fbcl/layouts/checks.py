@@ -8,7 +8,7 @@ only ``model`` and ``geometry``.
 Every layout that enters fbcl passes through :func:`check_layout` (``layout_from_config`` calls it,
 the generators and Algorithm 2 place obstacles with the same geometry through :class:`Placer`).
 
-Definitions (DESIGN.md "Layouts"; lengths in metres):
+Definitions (docs/layouts.md, docs/architecture.md; lengths in metres):
 
 - **gap**: the free distance between two obstacles' edges (circle-circle, circle-rectangle and
   rectangle-rectangle all exact; rectangles are convex polygons rotated by their yaw). Negative

@@ -1,8 +1,8 @@
 """Algorithm 2 (paper V-C): a new training layout from a failed validation layout.
 
-Read as DESIGN.md reads it (Table 3's σ_x² = σ_y² = 0.1 m² and σ_r² = 0.01 m² taken as standard
-deviations σ_x = σ_y = 0.1 m, σ_r = 0.01 m; σ_n² = 64 as printed, σ_n = 8), every σ from
-``mutation_cfg``. With ``rng = numpy.random.default_rng(seed)``:
+Read as docs/architecture.md ("Reading the paper") reads it: Table 3's σ_x² = σ_y² = 0.1 m² and
+σ_r² = 0.01 m² taken as standard deviations σ_x = σ_y = 0.1 m, σ_r = 0.01 m; σ_n² = 64 as printed,
+σ_n = 8. Every σ comes from ``mutation_cfg``. With ``rng = numpy.random.default_rng(seed)``:
 
 1. ``n = n_V + round(N(0, σ_n²))``, clamped to ``n >= 1`` (a training layout with no obstacle
    would teach nothing about the failure; the clamp biases the count up only for parents with

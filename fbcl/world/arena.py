@@ -6,7 +6,7 @@ with AND, so no pair involving a robot ever collides), and the IR rays are cast 
 admits only the obstacle group, so one ``rayTestBatch`` call senses the whole batch and no ray
 sees a robot body. Bullet answers only
 the rays (against triangle-mesh prisms, which it intersects exactly); collisions are decided by the
-exact analytic clearances of :mod:`fbcl.world.geometry`, so no collision margin leaks in.
+exact analytic clearances of :mod:`fbcl.layouts.geometry`, so no collision margin leaks in.
 """
 
 from __future__ import annotations

@@ -6,6 +6,6 @@ experiment: fbcl
 artifact_location: null   # null: mlartifacts/ beside a SQLite store (outputs/mlartifacts by default)
 run_name: null            # null: the command plus the job's overrides, e.g. "train seed=3"
 parent_run_id: null       # nest the run under this one (the pipeline runner sets it for its stages)
-train_metrics_every: 8    # collector batches per write of train/... (their means); a write costs ~7 ms
+train_metrics_every: 8    # collector batches per write of train/... (their means); each write costs time (docs/benchmarks.md)
 max_param_list: 32        # longer lists are not logged as params (they are in config/resolved.yaml)
 handle_sigterm: true      # `kill` ends the run KILLED rather than leaving it RUNNING

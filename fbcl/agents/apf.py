@@ -126,7 +126,7 @@ class ApfPolicy:
         self._cos = np.cos(angles)
         self._sin = np.sin(angles)
         self._ahead = np.abs(angles) <= np.pi / 2 + 1e-3  # the front and the two side sensors
-        self.obs_dim = 2 + robot.n_sensors
+        self.obs_dim = robot.state_dim
 
     def readings(self, stack: np.ndarray) -> np.ndarray:
         """(n, n_sensors) float64 distances the forces use: per sensor the minimum over the newest

@@ -59,8 +59,9 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
             raise ConfigError(f"bench.{key}: {cfg.bench[key]} must be >= 1")
     from fbcl.benchmarks import bench_env
     from fbcl.layouts.suite import resolve_layout_ref
+    from fbcl.runtime import set_torch_threads
 
-    torch.set_num_threads(int(cfg.torch_threads))
+    set_torch_threads(cfg.torch_threads)
     layout = resolve_layout_ref(str(cfg.bench.obstacles))
     rows = [
         bench_env(

@@ -148,15 +148,11 @@ def track(cfg: DictConfig, result: SuiteResult, payload: dict[str, Any]) -> str 
     """One MLflow run for this job: val/<ENV>/... metrics (step 0), the JSON and the figures."""
     import tempfile
 
+    from fbcl.evaluation.results import outcome_metrics
     from fbcl.tracking import Tracker
 
     with Tracker(cfg, command="validate", tags={"fbcl.policy": result.policy}) as tracker:
-        metrics: dict[str, float] = {}
-        for r in result.layouts:
-            metrics[f"val/{r.name}/success_rate"] = r.success_rate
-            for key in ("collision", "timeout", "immobile"):
-                metrics[f"val/{r.name}/{key}_rate"] = r.rate(key)
-        metrics["val/mean_success_rate"] = sum(r.success_rate for r in result.layouts) / len(result.layouts)
+        metrics = outcome_metrics("val", ((r.name, r.rates()) for r in result.layouts), mean=True)
         tracker.log_metrics(metrics, step=0)
         tracker.log_dict(payload, f"validation/{RESULT_FILE}")
         with tempfile.TemporaryDirectory() as tmp:

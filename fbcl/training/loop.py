@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import numpy as np
 import torch
 from omegaconf import DictConfig
 
@@ -336,6 +337,4 @@ class CurriculumTrainer:
 
 
 def _mean(rates: dict[str, float]) -> float:
-    import numpy as np
-
     return float(np.mean(list(rates.values())))

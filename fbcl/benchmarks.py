@@ -13,7 +13,7 @@ from omegaconf import DictConfig
 
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
-from fbcl.world.arena import World, cast_rays, sensor_rays
+from fbcl.world.arena import World, cast_rays, sensor_rays, sensor_readings
 from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
 
 if TYPE_CHECKING:
@@ -25,6 +25,7 @@ log = logging.getLogger(__name__)
 @dataclass
 class EnvBenchRow:
     robots: int
+    rays_per_step: int  # IR rays the world casts per step: robots x sensors x robot.sensor_rays
     robot_steps_per_s: float  # random actions through the TorchRL env, partial resets included
     floor_robot_steps_per_s: float  # the same rays and collision queries alone, same poses
     env_step_ms: float
@@ -33,6 +34,7 @@ class EnvBenchRow:
     def to_dict(self) -> dict:
         return {
             "robots": self.robots,
+            "rays_per_step": self.rays_per_step,
             "robot_steps_per_s": self.robot_steps_per_s,
             "floor_robot_steps_per_s": self.floor_robot_steps_per_s,
             "env_step_ms": self.env_step_ms,
@@ -65,27 +67,30 @@ def bench_env(
             best_env = min(best_env, time.perf_counter() - start)
             if rep == 0:
                 poses_log = poses
-        # The floor replays the recorded poses: one rayTestBatch and the exact clearance per step.
+        # The floor replays the recorded poses: the world's own rays (every sensor's cone) in one
+        # rayTestBatch, each sensor's nearest hit, and the exact clearance per step.
         batches = [sensor_rays(robot, p[:, 0], p[:, 1], p[:, 2]) for p in poses_log]
         best_floor = float("inf")
         for _ in range(repeats):
             start = time.perf_counter()
             for (ray_from, ray_to), p in zip(batches, poses_log):
-                cast_rays(world.client, ray_from, ray_to)
+                sensor_readings(robot, cast_rays(world.client, ray_from, ray_to))
                 world.clearance(p[:, :2])
             best_floor = min(best_floor, time.perf_counter() - start)
     finally:
         env.close()
     row = EnvBenchRow(
         robots=robots,
+        rays_per_step=robots * robot.rays_per_robot,
         robot_steps_per_s=robots * steps / best_env,
         floor_robot_steps_per_s=robots * steps / best_floor,
         env_step_ms=1e3 * best_env / steps,
         floor_step_ms=1e3 * best_floor / steps,
     )
     log.info(
-        "bench env: %d robots: %.0f robot-steps/s (floor %.0f, %.0f%%)",
+        "bench env: %d robots (%d rays/step): %.0f robot-steps/s (floor %.0f, %.0f%%)",
         robots,
+        row.rays_per_step,
         row.robot_steps_per_s,
         row.floor_robot_steps_per_s,
         100 * row.robot_steps_per_s / row.floor_robot_steps_per_s,

@@ -39,6 +39,8 @@ def test_bench_env_writes_the_contract(tmp_path, fbcl_cli):
         "bench.robots=[1,4]",
         "bench.steps=5",
         "bench.repeats=1",
+        "robot.sensor_rays=3",
+        "robot.sensor_aperture=0.5",
         f"out={out}",
         f"hydra.run.dir={tmp_path}/h",
         cwd=tmp_path,
@@ -48,7 +50,8 @@ def test_bench_env_writes_the_contract(tmp_path, fbcl_cli):
     assert [r["robots"] for r in payload["results"]] == [1, 4]
     for row in payload["results"]:
         assert row["robot_steps_per_s"] > 0 and row["floor_robot_steps_per_s"] > 0
-    assert "robot_steps/s" in result.stdout
+        assert row["rays_per_step"] == row["robots"] * 8 * 3  # every sensor's cone of 3 rays
+    assert "robot_steps/s" in result.stdout and "rays/step" in result.stdout
 
 
 def test_bad_out_suffix_is_refused_before_work(tmp_path, fbcl_cli):

@@ -6,6 +6,10 @@ axle_length: 0.052      # m, wheel separation
 # angles from the heading in rad, counter-clockwise positive.
 sensor_angles: [-0.30, -0.80, -1.57, -2.64, 2.64, 1.57, 0.80, 0.30]
 sensor_range: 0.04      # m, each ray runs this far outward from the body surface
+# Each sensor's cone: sensor_rays rays (count) at even angles across sensor_aperture (rad, full
+# angle, in [0, π); > 0 needs sensor_rays >= 2); a reading is the cone's nearest hit.
+sensor_rays: 1          # rays per sensor; 1 = one ray along the sensor's direction, the model trained so far
+sensor_aperture: 0.0    # rad, cone's full angle; 0 until a cone is chosen by measurement (benchmarks/cone_replay.py)
 sensor_height: 0.02     # m above the floor
 body_height: 0.05       # m (Bullet body only; the robot is a kinematic disc)
 # The six actions of the paper's Table 1, in index order. Either body velocities

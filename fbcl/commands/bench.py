@@ -73,6 +73,7 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     table = [
         (
             r.robots,
+            r.rays_per_step,
             round(r.robot_steps_per_s),
             round(r.floor_robot_steps_per_s),
             r.robot_steps_per_s / r.floor_robot_steps_per_s,
@@ -85,7 +86,7 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
         f"fbcl bench env: layout {layout.name} ({len(layout.obstacles)} obstacles), "
         f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}"
     )
-    show(format_table(table, ["robots", "robot_steps/s", "floor/s", "of_floor", "x_vs_N=1", "step_ms"]))
+    show(format_table(table, ["robots", "rays/step", "robot_steps/s", "floor/s", "of_floor", "x_vs_N=1", "step_ms"]))
     payload = {"layout": layout.name, "machine": machine(), "results": [r.to_dict() for r in rows]}
     if out is not None:
         write_json(out, payload)

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from numbers import Integral, Real
+from typing import Any
+
+from fbcl.errors import ConfigError
 
 
 @dataclass
@@ -24,5 +29,24 @@ class RobotConfig:
     sensor_angles: list[float] = field(default_factory=list)  # rad from heading, CCW +, ps0..ps7
     sensor_range: float = 0.04  # m, ray length from the body surface; reading when nothing is hit
     sensor_height: float = 0.02  # m above the floor, where rays are cast
+    sensor_rays: int = 1  # rays per sensor, spread evenly over the cone (1 = the sensor's own direction)
+    sensor_aperture: float = 0.0  # rad, the cone's full angle, in [0, π); > 0 needs sensor_rays >= 2
     body_height: float = 0.05  # m, only for the Bullet body (robots are kinematic discs)
     actions: list[ActionConfig] = field(default_factory=list)  # in index order
+
+
+def check_sensor_cone(rays: Any, aperture: Any) -> None:
+    """Refuse a sensor cone other than ``sensor_rays`` an integer >= 1 and ``sensor_aperture`` in
+    [0, π), with an aperture > 0 only for two rays or more; the error names the key and the value."""
+    if isinstance(rays, bool) or not isinstance(rays, Integral) or int(rays) < 1:
+        raise ConfigError(f"robot.sensor_rays: {rays!r} must be an integer >= 1 (rays per sensor)")
+    if isinstance(aperture, bool) or not isinstance(aperture, Real) or not 0.0 <= float(aperture) < math.pi:
+        raise ConfigError(
+            f"robot.sensor_aperture: {aperture!r} must lie in [0, π) (rad, the cone's full angle; 0 = one ray)"
+        )
+    if float(aperture) > 0 and int(rays) < 2:
+        raise ConfigError(
+            f"robot.sensor_aperture: {aperture!r} with robot.sensor_rays={rays}: "
+            f"sensor_aperture needs sensor_rays >= 2 (one ray is the sensor's own direction; "
+            f"set sensor_aperture=0 or sensor_rays >= 2)"
+        )

@@ -12,7 +12,7 @@ exact analytic clearances of :mod:`fbcl.layouts.geometry`, so no collision margi
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,26 +60,41 @@ def _prism_mesh(polygon: Sequence[tuple[float, float]], height: float) -> tuple[
 
 
 def sensor_rays(robot: RobotSpec, x: np.ndarray, y: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Start and end points (n * n_sensors, 3) of every robot's IR rays, robot-major, e-puck order.
+    """Start and end points (n * n_sensors * sensor_rays, 3) of every robot's IR rays: robot-major,
+    then sensor in e-puck order, then ray from −aperture/2 to +aperture/2 about the sensor.
 
-    Each ray leaves the body surface radially and reaches ``sensor_range`` beyond it.
+    Each sensor sits on the body surface at its angle; its rays all leave that point, each along its
+    own direction, and reach ``sensor_range`` beyond it. With one ray per sensor that is the single
+    radial ray, computed bit for bit as it always was.
     """
-    r, reach = robot.radius, robot.sensor_range
-    angles = heading[:, None] + robot.sensor_angles[None, :]
-    cos, sin = np.cos(angles).ravel(), np.sin(angles).ravel()
+    r, reach, k = robot.radius, robot.sensor_range, robot.sensor_rays
+    angles = (heading[:, None] + robot.sensor_angles[None, :]).ravel()
+    cos, sin = np.cos(angles), np.sin(angles)
     cx = np.repeat(x, robot.n_sensors)
     cy = np.repeat(y, robot.n_sensors)
-    z = np.full(cx.shape, robot.sensor_height)
-    return (
-        np.column_stack([cx + r * cos, cy + r * sin, z]),
-        np.column_stack([cx + (r + reach) * cos, cy + (r + reach) * sin, z]),
-    )
+    # The sensor's point and the end of its radial ray.
+    start_x, start_y = cx + r * cos, cy + r * sin
+    end_x, end_y = cx + (r + reach) * cos, cy + (r + reach) * sin
+    if k > 1:
+        rays = angles[:, None] + robot.ray_offsets[None, :]
+        # start + reach * (cos, sin) of the ray's own angle, written as the radial end plus a shift
+        # that is exactly 0 at offset 0, so a cone's middle ray keeps the single ray's endpoints.
+        end_x = (end_x[:, None] + reach * (np.cos(rays) - cos[:, None])).ravel()
+        end_y = (end_y[:, None] + reach * (np.sin(rays) - sin[:, None])).ravel()
+        start_x, start_y = np.repeat(start_x, k), np.repeat(start_y, k)
+    z = np.full(start_x.shape, robot.sensor_height)
+    return np.column_stack([start_x, start_y, z]), np.column_stack([end_x, end_y, z])
 
 
-def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """Hit fractions (n,) of the rays ``starts[i] -> ends[i]`` against the obstacle group, 1.0 for
-    a miss; batched by ``rayTestBatch`` below its cap, every answer checked for one hit per ray."""
-    fractions = np.empty(starts.shape[0])
+def sensor_readings(robot: RobotSpec, fractions: np.ndarray) -> np.ndarray:
+    """Noise-free readings (n, n_sensors) in m from the hit fractions of ``sensor_rays``' rays:
+    each sensor's nearest hit over its cone (``sensor_range`` when none of its rays hits)."""
+    return fractions.reshape(-1, robot.n_sensors, robot.sensor_rays).min(axis=2) * robot.sensor_range
+
+
+def _ray_test(client: int, starts: np.ndarray, ends: np.ndarray) -> Iterator[tuple[int, list]]:
+    """``(first ray, answers)`` of rayTestBatch calls below its cap over the rays ``starts[i] ->
+    ends[i]`` against the obstacle group, every answer checked for one hit per ray."""
     for lo in range(0, starts.shape[0], _MAX_RAYS_PER_CALL):
         expected = min(_MAX_RAYS_PER_CALL, starts.shape[0] - lo)
         hits = pybullet.rayTestBatch(
@@ -91,8 +106,27 @@ def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         )
         if len(hits) != expected:
             raise RuntimeError(f"pybullet.rayTestBatch answered {len(hits)} of {expected} rays")
-        fractions[lo : lo + expected] = [hit[2] for hit in hits]
+        yield lo, hits
+
+
+def cast_rays(client: int, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Hit fractions (n,) of the rays ``starts[i] -> ends[i]`` against the obstacle group, 1.0 for
+    a miss; batched by ``rayTestBatch`` below its cap, every answer checked for one hit per ray."""
+    fractions = np.empty(starts.shape[0])
+    for lo, hits in _ray_test(client, starts, ends):
+        fractions[lo : lo + len(hits)] = [hit[2] for hit in hits]
     return fractions
+
+
+def ray_hits(client: int, starts: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cast_rays`' hit fractions (n,) and the Bullet body (n,) each ray hit first (-1 for a
+    miss), for diagnostics that ask what a ray saw (``World.obstacle_bodies``, ``World.wall_bodies``)."""
+    fractions = np.empty(starts.shape[0])
+    bodies = np.empty(starts.shape[0], dtype=np.int64)
+    for lo, hits in _ray_test(client, starts, ends):
+        fractions[lo : lo + len(hits)] = [hit[2] for hit in hits]
+        bodies[lo : lo + len(hits)] = [hit[0] for hit in hits]
+    return fractions, bodies
 
 
 def circle_segments(radius: float, tolerance: float) -> int:
@@ -179,7 +213,8 @@ class World:
     def _build_static(self) -> None:
         w, h = self.spec.size
         t, height = self.spec.wall_thickness, self.spec.wall_height
-        self.obstacle_bodies: list[int] = []
+        self.obstacle_bodies: list[int] = []  # in the layout's order
+        self.wall_bodies: list[int] = []  # bottom, top, left, right
         # Walls lie just outside [0, w] x [0, h], so their inner faces are the arena's edges.
         for cx, cy, hx, hy in (
             (w / 2, -t / 2, w / 2 + t, t / 2),
@@ -188,7 +223,7 @@ class World:
             (w + t / 2, h / 2, t / 2, h / 2 + t),
         ):
             verts, idx = _prism_mesh([(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)], height)
-            self._add_static(verts, idx, (cx, cy, 0.0))
+            self.wall_bodies.append(self._add_static(verts, idx, (cx, cy, 0.0)))
         for o in self.layout.obstacles:
             if isinstance(o, Circle):
                 n = circle_segments(o.radius, self.spec.circle_tolerance)
@@ -254,11 +289,12 @@ class World:
         return np.column_stack([np.hypot(dx, dy), bearing, self.sensors[idx]])
 
     def _sense(self, idx: np.ndarray) -> None:
-        """Cast every selected robot's IR rays in one rayTestBatch call (split only past Bullet's cap)."""
+        """Cast every selected robot's IR rays (n_sensors * sensor_rays each) in one rayTestBatch call
+        (split only past Bullet's cap); each sensor reads its cone's nearest hit, then the noise."""
         reach = self.robot.sensor_range
         starts, ends = sensor_rays(self.robot, self.x[idx], self.y[idx], self.heading[idx])
         fractions = cast_rays(self.client, starts, ends)  # a miss reports 1.0, i.e. the full range
-        readings = fractions.reshape(len(idx), self.robot.n_sensors) * reach
+        readings = sensor_readings(self.robot, fractions)  # the nearest hit of each sensor's cone
         if self.spec.sensor_noise_std > 0:
             readings = np.clip(readings + self.rng.normal(0.0, self.spec.sensor_noise_std, readings.shape), 0.0, reach)
         self.sensors[idx] = readings

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from fbcl.config.robot import check_sensor_cone
 from fbcl.errors import ConfigError
 
 STACK_FRAMES = 3
@@ -33,10 +34,29 @@ class RobotSpec:
     body_height: float  # m
     action_names: tuple[str, ...]
     wheel_speeds: np.ndarray  # (n_actions, 2) m/s, [left, right]
+    sensor_rays: int = 1  # rays per sensor (1: the sensor's own direction, the single-ray model)
+    sensor_aperture: float = 0.0  # rad, full angle of each sensor's cone of rays
+
+    def __post_init__(self) -> None:
+        check_sensor_cone(self.sensor_rays, self.sensor_aperture)
 
     @property
     def n_sensors(self) -> int:
         return int(self.sensor_angles.shape[0])
+
+    @property
+    def ray_offsets(self) -> np.ndarray:
+        """(sensor_rays,) rad: each ray's direction relative to its sensor's, evenly spaced from
+        −aperture/2 to +aperture/2, both ends included; [0.0] for one ray."""
+        k = self.sensor_rays
+        if k == 1:
+            return np.zeros(1)
+        return self.sensor_aperture * (np.arange(k) / (k - 1) - 0.5)
+
+    @property
+    def rays_per_robot(self) -> int:
+        """Rays one robot casts per step: sensor_rays for each sensor."""
+        return self.n_sensors * self.sensor_rays
 
     @property
     def n_actions(self) -> int:
@@ -69,6 +89,7 @@ class RobotSpec:
         for key, value in (("diameter", diameter), ("axle_length", axle), ("sensor_range", float(cfg.sensor_range))):
             if not value > 0:
                 raise ConfigError(f"robot.{key}: {value} must be > 0 (metres)")
+        check_sensor_cone(cfg.sensor_rays, cfg.sensor_aperture)
         if not cfg.actions:
             raise ConfigError("robot.actions: the robot needs at least one action")
         names, speeds = [], []
@@ -99,6 +120,8 @@ class RobotSpec:
             body_height=float(cfg.body_height),
             action_names=tuple(names),
             wheel_speeds=np.asarray(speeds, dtype=np.float64),
+            sensor_rays=int(cfg.sensor_rays),
+            sensor_aperture=float(cfg.sensor_aperture),
         )
 
 

@@ -15,6 +15,8 @@ a collision counts as
 
 - ``seen_hit``: some sensor's reading, within range, came from the obstacle (or wall) that was hit,
 - ``seen_any``: some sensor read anything within range,
+- ``seen_spot``: some sensor's reading was a point within ``--spot`` (default 1 cm) of the point
+  the robot then touched (a rectangle's corner, for the side clips of V8 and V9),
 
 in at least one of those steps. The single rays (1:0) are always measured, as the baseline.
 ``steps_seen_hit`` / ``steps_seen_any`` count the (collision, step) pairs instead: how early a cone
@@ -40,7 +42,7 @@ from fbcl.config.loader import load_config
 from fbcl.config.robot import check_sensor_cone
 from fbcl.errors import ConfigError
 from fbcl.evaluation.runner import play, validation_max_steps
-from fbcl.layouts.geometry import point_distances, wall_gaps
+from fbcl.layouts.geometry import CONTACT_KINDS, ObstacleArrays, nearest_contact, point_distances, wall_gaps
 from fbcl.layouts.model import Circle, Layout
 from fbcl.layouts.resolve import arena_params
 from fbcl.layouts.suite import load_suite, validation_starts
@@ -48,6 +50,7 @@ from fbcl.world.arena import World, ray_hits, sensor_rays
 from fbcl.world.robot import OUTCOME_ID, OUTCOMES, RobotSpec, WorldSpec, specs_from_config
 
 LOOKBACK = 3  # steps before contact whose poses are replayed
+SPOT = 0.01  # m: a reading this close to the point later touched "saw the spot"
 DEFAULT_CONES = ["1:0", "3:0.4", "3:0.77", "5:0.77", "5:1.0"]
 BASELINE = (1, 0.0)
 
@@ -111,7 +114,12 @@ def play_poses(
 
 
 def replay_layout(
-    cfg: Any, layout: Layout, policy: Policy, cones: list[tuple[int, float]], lookback: int = LOOKBACK
+    cfg: Any,
+    layout: Layout,
+    policy: Policy,
+    cones: list[tuple[int, float]],
+    lookback: int = LOOKBACK,
+    spot: float = SPOT,
 ) -> dict[str, Any]:
     robot, spec = specs_from_config(cfg, layout)
     t0 = time.perf_counter()
@@ -120,6 +128,9 @@ def replay_layout(
         n = len(outcome)
         collided = np.flatnonzero(outcome == OUTCOME_ID["collision"])
         target, kinds = contact_bodies(world, poses[last[collided], collided, :2])
+        contact_kind, contact_xy = nearest_contact(
+            poses[last[collided], collided, :2], ObstacleArrays.from_layout(layout), spec.size
+        )
         # (collision, step) pairs: the poses at last-lookback .. last-1 that exist (>= the start).
         owner, step = [], []
         for c, j in enumerate(collided):
@@ -133,6 +144,8 @@ def replay_layout(
             view = dataclasses.replace(robot, sensor_rays=rays, sensor_aperture=aperture)
             seen_hit = np.zeros(len(collided), dtype=bool)
             seen_any = np.zeros(len(collided), dtype=bool)
+            seen_spot = np.zeros(len(collided), dtype=bool)
+            steps_spot = 0
             if len(before):
                 ray_from, ray_to = sensor_rays(view, before[:, 0], before[:, 1], before[:, 2])
                 fractions, bodies = ray_hits(world.client, ray_from, ray_to)
@@ -143,8 +156,20 @@ def replay_layout(
                 read_body = np.take_along_axis(bodies, nearest, axis=2)[..., 0]
                 any_step = within.any(axis=1)
                 hit_step = (within & (read_body == target[owner_a, None])).any(axis=1)
+                # where each sensor's reading lies: its nearest ray's hit point
+                start = ray_from.reshape(len(before), view.n_sensors, rays, 3)
+                end = ray_to.reshape(len(before), view.n_sensors, rays, 3)
+                frac = np.take_along_axis(fractions, nearest, axis=2)  # (P, sensors, 1)
+                point = np.take_along_axis(start, nearest[..., None], axis=2)[:, :, 0] + frac * (
+                    np.take_along_axis(end, nearest[..., None], axis=2)[:, :, 0]
+                    - np.take_along_axis(start, nearest[..., None], axis=2)[:, :, 0]
+                )
+                gap = np.linalg.norm(point[..., :2] - contact_xy[owner_a, None, :], axis=2)
+                spot_step = (within & (gap <= spot)).any(axis=1)
                 np.logical_or.at(seen_any, owner_a, any_step)
                 np.logical_or.at(seen_hit, owner_a, hit_step)
+                np.logical_or.at(seen_spot, owner_a, spot_step)
+                steps_spot = int(spot_step.sum())
                 steps_hit, steps_any = int(hit_step.sum()), int(any_step.sum())
             else:
                 steps_hit = steps_any = 0
@@ -154,6 +179,8 @@ def replay_layout(
                 "rays_per_step": n * view.rays_per_robot,  # this layout's world, all its robots running
                 "seen_hit": int(seen_hit.sum()),
                 "seen_any": int(seen_any.sum()),
+                "seen_spot": int(seen_spot.sum()),
+                "steps_seen_spot": steps_spot,
                 "steps_seen_hit": steps_hit,  # of the (collision, step before contact) pairs
                 "steps_seen_any": steps_any,
             }
@@ -167,6 +194,7 @@ def replay_layout(
         "collisions": len(collided),
         "steps_before_contact": len(before),  # (collision, step) pairs replayed: 3 each, fewer near a start
         "hit": {kind: kinds.count(kind) for kind in ("circle", "rectangle", "wall")},
+        "contact": {k: int((contact_kind == i).sum()) for i, k in enumerate(CONTACT_KINDS)},
         "cones": out_cones,
         "wall_s": round(time.perf_counter() - t0, 2),
     }
@@ -187,10 +215,26 @@ def table(payload: dict[str, Any]) -> str:
                     c["seen_hit"] - base["seen_hit"],
                     c["seen_any"],
                     c["seen_any"] - base["seen_any"],
+                    c["seen_spot"],
+                    c["seen_spot"] - base["seen_spot"],
                     f"{c['steps_seen_hit']}/{lay['steps_before_contact']}",
+                    f"{c['steps_seen_spot']}/{lay['steps_before_contact']}",
                 )
             )
-    headers = ["layout", "cone", "rays/step", "collisions", "seen_hit", "vs_1ray", "seen_any", "vs_1ray", "steps_hit"]
+    headers = [
+        "layout",
+        "cone",
+        "rays/step",
+        "collisions",
+        "seen_hit",
+        "vs_1ray",
+        "seen_any",
+        "vs_1ray",
+        "seen_spot",
+        "vs_1ray",
+        "steps_hit",
+        "steps_spot",
+    ]
     return format_table(rows, headers)
 
 
@@ -204,6 +248,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--cones", nargs="+", type=parse_cone, default=[parse_cone(c) for c in DEFAULT_CONES], help="RAYS:APERTURE"
     )
     parser.add_argument("--lookback", type=int, default=LOOKBACK, help="steps before contact (default 3)")
+    parser.add_argument("--spot", type=float, default=SPOT, help="m: seen_spot's distance to the touched point")
     args = parser.parse_args([a for a in argv if a not in overrides])
     if args.lookback < 1:
         parser.error(f"--lookback: {args.lookback} must be >= 1")
@@ -221,10 +266,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "overrides": overrides,
         "rollout_sensor": {"rays": robot.sensor_rays, "aperture": robot.sensor_aperture},
         "lookback_steps": args.lookback,
+        "spot_m": args.spot,
         "layouts": {},
     }
     for layout in layouts:
-        payload["layouts"][layout.name] = replay_layout(cfg, layout, policy, cones, args.lookback)
+        payload["layouts"][layout.name] = replay_layout(cfg, layout, policy, cones, args.lookback, args.spot)
         print(f"cone_replay: {layout.name} done", file=sys.stderr, flush=True)
     payload["wall_s"] = round(time.perf_counter() - t0, 2)
     sys.stdout.write(json.dumps(payload, indent=2) + "\n")

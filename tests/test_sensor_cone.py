@@ -350,6 +350,15 @@ def test_cone_replay_plays_validate_and_counts_what_each_cone_read(cone_replay):
         assert 0 < row["seen_hit"] <= row["seen_any"] <= out["collisions"]
     # A cone with an odd number of rays holds the single ray, so it sees at least what that saw.
     assert out["cones"]["3:0.77"]["seen_any"] >= out["cones"]["1:0"]["seen_any"]
+    # seen_spot: readings within `spot` of the touched point; any reading at all when spot is huge
+    # (the arena is 2 m across), none when it is 0 (no reading lies exactly on the contact point).
+    wide = cone_replay.replay_layout(cfg, layout, Forward(), cones, spot=10.0)
+    none = cone_replay.replay_layout(cfg, layout, Forward(), cones, spot=0.0)
+    for label, row in out["cones"].items():
+        assert wide["cones"][label]["seen_spot"] == row["seen_any"]
+        assert none["cones"][label]["seen_spot"] == 0
+        assert row["seen_spot"] <= row["seen_any"]
+    assert out["cones"]["3:0.77"]["seen_spot"] >= out["cones"]["1:0"]["seen_spot"]
 
 
 def test_cone_replay_main_prints_json_and_a_table(cone_replay, tmp_path, capsys):

@@ -5,7 +5,9 @@
 
 Runs four timed parts on the composed config (same world and agent as `fbcl train`):
 collection alone (agent.updates_per_batch=0), gradient updates alone on the filled replay (the
-fused loss `fbcl` trains with, and TorchRL's DQNLoss it is tested against), and a normal round.
+update `fbcl` trains with, and one through TorchRL's replay sample and DQNLoss.forward, which the
+fused loss is tested against; benchmarks/bench_update.py splits an update into its parts), and a
+normal round.
 Prints one JSON object: frames/s, ms per update and per collector batch, and the share of a round
 that the updates take.
 """
@@ -17,7 +19,6 @@ import json
 import os
 import platform
 import time
-import types
 
 import torch
 from torchrl.objectives import DQNLoss
@@ -53,13 +54,25 @@ def main() -> None:
         agent.update(args.updates)
         return time.perf_counter() - start
 
+    def time_reference_updates() -> float:
+        # the same steps through TorchRL's own path: the replay's sample as a tensordict and
+        # DQNLoss.forward (FusedDQNLoss's parent; without the action-gap term, which costs one more
+        # target pass there); agent.update no longer calls the loss's forward
+        start = time.perf_counter()
+        for _ in range(args.updates):
+            loss = DQNLoss.forward(agent.loss, agent.replay.sample(batch_size=agent.cfg.batch_size))["loss"]
+            agent.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            if float(agent.cfg.grad_clip) > 0:
+                torch.nn.utils.clip_grad_norm_(agent.loss.parameters(), float(agent.cfg.grad_clip))
+            agent.optimizer.step()
+            agent.target_updater.step()
+            float(loss.detach())
+        return time.perf_counter() - start
+
     time_updates()  # warm-up
     update_s = time_updates()
-    # the same steps through TorchRL's own DQNLoss.forward (FusedDQNLoss's parent; without the
-    # action-gap term, which costs one more target pass there)
-    agent.loss.forward = types.MethodType(DQNLoss.forward, agent.loss)
-    reference_s = time_updates()
-    del agent.loss.forward
+    reference_s = time_reference_updates()
 
     agent.cfg.updates_per_batch = updates_per_batch
     full = train_round(agent, world(), args.frames, seed=2, label="full round", log_every_s=1e9)

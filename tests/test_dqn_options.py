@@ -182,6 +182,93 @@ def test_fused_loss_equals_torchrls_dqn_loss_in_value_and_gradient(options):
         assert torch.allclose(a, b, rtol=1e-4, atol=1e-7)
 
 
+def former_update(agent: DQNAgent, steps: int) -> list[float]:
+    """DQNAgent.update as it was before its fusions (benchmarks/bench_update.py's "before"): the
+    replay's sample as a tensordict, the loss's forward with the networks run as modules (the target
+    swapped in by to_module), optimizer.zero_grad, clip_grad_norm_ over the loss's parameters."""
+    agent.loss._layers = None  # the modules' path of FusedDQNLoss.online_q / target_q
+    losses = []
+    for _ in range(steps):
+        loss = agent.loss(agent.replay.sample(batch_size=agent.cfg.batch_size))["loss"]
+        agent.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        if float(agent.cfg.grad_clip) > 0:
+            torch.nn.utils.clip_grad_norm_(agent.loss.parameters(), float(agent.cfg.grad_clip))
+        agent.optimizer.step()
+        agent.target_updater.step()
+        agent.counters.updates += 1
+        losses.append(float(loss.detach()))
+    return losses
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        ["agent.hidden=[256,256]", "agent.batch_size=256"],  # the default network and batch
+        [],  # smoke: 32x32, batch 64, a hard target copy every 50 updates
+        ["agent.n_step=1", "agent.double_dqn=false", "agent.grad_clip=0"],
+        ["agent.advantage_learning=0", "agent.loss=smooth_l1", "agent.activation=tanh"],
+        ["agent.activation=elu", "agent.grad_clip=0.01"],  # every step clipped
+    ],
+)
+def test_update_is_bit_for_bit_the_former_update(options):
+    """The fused update (rows gathered from the storage, the networks as their layers' functions,
+    the optimizer's parameter list) gives the same losses, gradients, weights (online and target)
+    and Adam moments as the former one, bit for bit, over updates that cross hard target copies."""
+    data = random_transitions(2000, 5)
+    runs = []
+    for update in (DQNAgent.update, former_update):
+        torch.manual_seed(0)
+        agent = make_agent("agent.target_update_interval=10", *options)
+        if agent.cfg.n_step == 1:
+            data = data.exclude("steps_to_next_obs")
+        agent.replay.extend(data)
+        torch.manual_seed(1)
+        losses = update(agent, 25)
+        params = agent.optimizer.param_groups[0]["params"]
+        runs.append(
+            (
+                losses,
+                [p.grad.clone() for p in params],
+                [p.detach().clone() for p in params],
+                [t.clone() for t in agent.loss.target_value_network_params.values(True, True)],
+                [agent.optimizer.state[p][k].clone() for p in params for k in ("exp_avg", "exp_avg_sq")],
+            )
+        )
+    fused, former = runs
+    assert fused[0] == former[0]
+    assert not all(torch.equal(a, b) for a, b in zip(fused[2], fused[3]))  # the target lags the online net
+    for fused_tensors, former_tensors in zip(fused[1:], former[1:]):
+        assert all(torch.equal(a, b) for a, b in zip(fused_tensors, former_tensors))
+
+
+@pytest.mark.parametrize("activation", ["relu", "tanh", "elu"])
+def test_networks_run_as_their_layers_functions_equal_the_modules_bit_for_bit(activation):
+    torch.manual_seed(0)
+    agent = make_agent(f"agent.activation={activation}")
+    loss = agent.loss
+    assert loss._layers is not None  # ObservationScale, then torchrl's MLP of Linear and activations
+    with torch.no_grad():
+        for p in loss.target_value_network_params.values(True, True):
+            p.add_(0.05 * torch.randn_like(p))
+    x = random_transitions(300, 1)[STACK_KEY]
+    with torch.no_grad():
+        assert torch.equal(loss.online_q(x), agent.q_network(x))
+        with loss.target_value_network_params.to_module(loss.value_network):
+            target = agent.q_network(x)
+        assert torch.equal(loss.target_q(x), target)
+        assert not torch.equal(target, agent.q_network(x))
+    assert loss.online_q(x).requires_grad and not loss.target_q(x).requires_grad
+
+
+def test_a_network_of_other_layers_runs_as_modules():
+    from fbcl.agents.dqn.objectives import _sequential_layers
+
+    assert _sequential_layers(torch.nn.Sequential(torch.nn.Linear(3, 3), torch.nn.ReLU()), ()) is not None
+    assert _sequential_layers(torch.nn.Sequential(torch.nn.Linear(3, 3), torch.nn.LayerNorm(3)), ()) is None
+    assert _sequential_layers(torch.nn.GRU(3, 3), ()) is None
+
+
 def test_fused_loss_uses_the_target_network_for_bootstrap_and_action_gap():
     torch.manual_seed(0)
     agent = make_agent()

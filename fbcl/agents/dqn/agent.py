@@ -20,7 +20,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictSequential
 from torch import nn
-from torchrl.data import Categorical
+from torchrl.data import Categorical, RandomSampler
 from torchrl.modules import EGreedyModule, QValueActor
 from torchrl.objectives import HardUpdate
 
@@ -128,16 +128,33 @@ class DQNAgent:
         return lr + (float(final) - lr) * progress
 
     def update(self, steps: int) -> list[float]:
-        """``steps`` gradient steps on batches of agent.batch_size replayed transitions; their losses."""
+        """``steps`` gradient steps on batches of agent.batch_size replayed transitions; their losses.
+
+        Bit for bit what ``loss(replay.sample(batch_size))``, ``optimizer.zero_grad(set_to_none=True)``
+        and ``clip_grad_norm_(loss.parameters())`` compute, with less bookkeeping: the batch is drawn
+        by the replay's own sampler (the same random indices) and gathered from its storage straight
+        into the loss's tensors (``FusedDQNLoss.loss_of_rows``), and the parameters are the
+        optimizer's, listed once (benchmarks/bench_update.py). The replay's sample counters, which
+        nothing reads, stay at 0. A replay with transforms or another sampler samples as usual.
+        """
         losses = []
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
+        params = [p for group in self.optimizer.param_groups for p in group["params"]]
+        grad_clip = float(self.cfg.grad_clip)
+        replay, batch_size = self.replay, int(self.cfg.batch_size)
+        direct = type(replay.sampler) is RandomSampler and not len(replay.transform)
         for _ in range(steps):
-            loss = self.loss(self.replay.sample(batch_size=self.cfg.batch_size))["loss"]
-            self.optimizer.zero_grad(set_to_none=True)
+            if direct:
+                index, _ = replay.sampler.sample(replay.storage, batch_size)
+                loss = self.loss.loss_of_rows(replay.storage.get(slice(None)), index)
+            else:
+                loss = self.loss(replay.sample(batch_size=batch_size))["loss"]
+            for p in params:
+                p.grad = None
             loss.backward()
-            if float(self.cfg.grad_clip) > 0:
-                torch.nn.utils.clip_grad_norm_(self.loss.parameters(), float(self.cfg.grad_clip))
+            if grad_clip > 0:
+                torch.nn.utils.clip_grad_norm_(params, grad_clip)
             self.optimizer.step()
             self._update_ema()
             self.target_updater.step()

@@ -79,7 +79,6 @@ POLICY_FIELD_KIND = {
     "apf": "apf",
     "path": "checkpoint",
     "device": "checkpoint",
-    "turn_hysteresis": "checkpoint",
     "seed": "random",
 }
 

@@ -50,39 +50,14 @@ from dataclasses import dataclass, replace
 import torch
 import torch.nn.functional as F
 from omegaconf import OmegaConf
-from tensordict import TensorDict
 
 from fbcl.agents.dqn import DQNAgent, observation_scale
+from fbcl.agents.dqn.data import random_transitions
 from fbcl.config.agent import AgentConfig
 from fbcl.config.loader import load_config
 from fbcl.envs import STACK_KEY
 
 OBS_DIM, N_ACTIONS = 30, 6  # the e-puck's stack of 3 states [d, θ, ps0..ps7], six actions
-
-
-def random_transitions(n: int, n_step: int, seed: int = 0) -> TensorDict:
-    """n stored transitions with random stacks, actions, rewards, terminations and step counts
-    (tests/test_dqn_options.py's generator)."""
-    gen = torch.Generator().manual_seed(seed)
-    scale = torch.tensor([2.0, 3.0] + [0.04] * 8).repeat(3)
-    obs, nxt = torch.rand(n, OBS_DIM, generator=gen) * scale, torch.rand(n, OBS_DIM, generator=gen) * scale
-    terminated = torch.rand(n, 1, generator=gen) < 0.3
-    data = {
-        STACK_KEY: obs,
-        "action": torch.randint(0, N_ACTIONS, (n,), generator=gen),
-        "next": TensorDict(
-            {
-                STACK_KEY: nxt,
-                "reward": torch.randn(n, 1, generator=gen),
-                "done": terminated.clone(),
-                "terminated": terminated,
-            },
-            batch_size=[n],
-        ),
-    }
-    if n_step > 1:
-        data["steps_to_next_obs"] = torch.randint(1, n_step + 1, (n, 1), generator=gen)
-    return TensorDict(data, batch_size=[n])
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from tensordict import TensorDict
 from torchrl.objectives import DQNLoss
 
 from fbcl.agents.dqn import DQNAgent, load_greedy_policy, observation_scale
-from fbcl.agents.dqn.data import NStepAccumulator
+from fbcl.agents.dqn.data import NStepAccumulator, random_transitions
 from fbcl.config.loader import load_config
 from fbcl.envs import STACK_KEY
 from fbcl.errors import ConfigError
@@ -106,30 +106,6 @@ def test_n_step_agent_learns_from_stored_returns():
     assert len(agent.replay) == 8
     losses = agent.update(2)
     assert len(losses) == 2 and all(np.isfinite(losses))
-
-
-def random_transitions(n: int, n_step: int, seed: int = 0) -> TensorDict:
-    """n stored transitions with random stacks, actions, rewards, terminations and step counts."""
-    gen = torch.Generator().manual_seed(seed)
-    scale = torch.tensor([2.0, 3.0] + [0.04] * 8).repeat(3)
-    obs, nxt = torch.rand(n, 30, generator=gen) * scale, torch.rand(n, 30, generator=gen) * scale
-    terminated = torch.rand(n, 1, generator=gen) < 0.3
-    data = {
-        STACK_KEY: obs,
-        "action": torch.randint(0, 6, (n,), generator=gen),
-        "next": TensorDict(
-            {
-                STACK_KEY: nxt,
-                "reward": torch.randn(n, 1, generator=gen),
-                "done": terminated.clone(),
-                "terminated": terminated,
-            },
-            batch_size=[n],
-        ),
-    }
-    if n_step > 1:
-        data["steps_to_next_obs"] = torch.randint(1, n_step + 1, (n, 1), generator=gen)
-    return TensorDict(data, batch_size=[n])
 
 
 def reference_loss(agent: DQNAgent, sample: TensorDict) -> torch.Tensor:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from typing import cast
 
 import torch
-from tensordict import NestedKey, TensorDictBase
+from tensordict import NestedKey, TensorDict, TensorDictBase
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from fbcl.envs import STACK_KEY
@@ -28,6 +28,29 @@ TRANSITION_KEYS: list[NestedKey] = [
     ("next", "done"),
     ("next", "terminated"),
 ]
+
+
+def random_transitions(n: int, n_step: int, seed: int = 0, obs_dim: int = 30, n_actions: int = 6) -> TensorDict:
+    """``n`` synthetic stored transitions (benchmarks and tests): e-puck-like observation stacks
+    (distance up to 2 m, bearing up to 3 rad, readings up to 0.04 m), random actions and rewards,
+    30 % terminated, and with ``n_step`` > 1 random step counts in [1, n_step]."""
+    gen = torch.Generator().manual_seed(seed)
+    scale = torch.tensor([2.0, 3.0] + [0.04] * (obs_dim // 3 - 2)).repeat(3)
+    obs, nxt = torch.rand(n, obs_dim, generator=gen) * scale, torch.rand(n, obs_dim, generator=gen) * scale
+    terminated = torch.rand(n, 1, generator=gen) < 0.3
+    nxt_td = TensorDict(
+        {
+            STACK_KEY: nxt,
+            "reward": torch.randn(n, 1, generator=gen),
+            "done": terminated.clone(),
+            "terminated": terminated,
+        },
+        batch_size=[n],
+    )
+    data = {STACK_KEY: obs, "action": torch.randint(0, n_actions, (n,), generator=gen), "next": nxt_td}
+    if n_step > 1:
+        data["steps_to_next_obs"] = torch.randint(1, n_step + 1, (n, 1), generator=gen)
+    return TensorDict(data, batch_size=[n])
 
 
 def new_replay(size: int, device: torch.device) -> TensorDictReplayBuffer:

@@ -11,6 +11,7 @@ defaults:
   - curriculum: feedback
   - policy: apf
   - logger: mlflow
+  - report: null       # fbcl report's kind: report=table4 | sweep | robustness (conf/report/)
   - experiment: null
   - _self_
 

@@ -9,10 +9,13 @@ job of the sweep is checked before the first one runs.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import importlib
 import logging
 import os
 import sys
+from collections.abc import Iterator
 from types import ModuleType
 from typing import NoReturn
 
@@ -22,6 +25,8 @@ COMMANDS = {
     "rollout": "fbcl.commands.rollout",
     "layouts": "fbcl.commands.layouts",
     "bench": "fbcl.commands.bench",
+    "report": "fbcl.commands.report",
+    "pipeline": "fbcl.commands.pipeline",
 }
 
 log = logging.getLogger("fbcl")
@@ -34,7 +39,7 @@ def _usage() -> str:
             module = importlib.import_module(module_name)
             summary = getattr(module, "SUMMARY", "")
             verbs = getattr(module, "VERBS", None)
-        except ImportError as exc:  # a command whose module is not built yet says so
+        except Exception as exc:  # a command whose module is not built (or mid-edit) yet says so
             summary, verbs = f"(unavailable: {exc})", None
         lines.append(f"  {name:<10} {summary}")
         for verb, text in (verbs or {}).items():
@@ -85,8 +90,17 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     # TorchRL logs every storage it creates at INFO on stdout; it reads its level at import.
     os.environ.setdefault("RL_LOGGING_LEVEL", "WARNING")
     logging.getLogger("torchrl").setLevel(logging.WARNING)
-    sys.argv = [f"fbcl-{job}", *argv]
-    app()
+    if sweep is None:
+        sys.argv = [f"fbcl-{job}", *argv]
+        with _mode_compose_skipped(_mode_unset(argv)):
+            app()
+        return
+    from fbcl.tracking.server import parallel_tracking
+
+    # a parallel launcher over a SQLite store: one local `mlflow server` writes for all the jobs
+    with parallel_tracking(argv) as job_argv:
+        sys.argv = [f"fbcl-{job}", *job_argv]
+        app()
 
 
 def _sweep_overrides(argv: list[str]) -> list[str] | None:
@@ -108,8 +122,64 @@ def _sweep_overrides(argv: list[str]) -> list[str] | None:
     return list(args.overrides)
 
 
+def _mode_unset(argv: list[str]) -> bool:
+    """Whether this plain (not ``-m``) command line leaves ``hydra.mode`` unset: conf/ never sets it
+    (tests/test_import_cost.py checks), so only the command line could, or another config."""
+    import io
+
+    from hydra._internal.utils import get_args_parser
+
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            args = get_args_parser().parse_args(argv)
+    except SystemExit:  # Hydra reports a bad command line itself
+        return False
+    if args.multirun or args.config_name or args.config_path or args.config_dir:
+        return False
+    for text in args.overrides:
+        key = text.lstrip("+~").split("=", 1)[0].split("@", 1)[0]
+        if key in ("hydra", "hydra.mode") or key.startswith(("hydra/", "hydra.mode.")):
+            return False
+    return True
+
+
+@contextlib.contextmanager
+def _mode_compose_skipped(skip: bool) -> Iterator[None]:
+    """Hydra composes the whole config once just to read ``hydra.mode`` before it composes it again
+    for the run (0.12 s of a command). When that is known to be unset, answer as Hydra would: None,
+    and Hydra runs the one job with ``hydra.mode=RUN``, as it does after composing."""
+    if not skip:
+        yield
+        return
+    from hydra._internal.hydra import Hydra
+
+    saved = Hydra.get_mode
+    Hydra.get_mode = _no_mode  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        Hydra.get_mode = saved  # type: ignore[method-assign]
+
+
+def _no_mode(self: object, config_name: str | None, overrides: list[str]) -> None:
+    return None
+
+
 def main(argv: list[str] | None = None) -> None:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """The console script (``argv`` None: ``sys.argv``), or one command line run in this process."""
+    if argv is not None:
+        _main(list(argv))
+        return
+    try:
+        _main(sys.argv[1:])
+    finally:
+        # The process ends next: the interpreter's last garbage collections would walk every object
+        # the imports made (MLflow, SQLAlchemy, torch), 0.3-1.6 s of a short command. Frozen objects
+        # are skipped; atexit handlers (MLflow's, logging's) still run. Not for a caller's main(argv).
+        gc.freeze()
+
+
+def _main(argv: list[str]) -> None:
     if not argv or argv[0] in ("-h", "--help", "help"):
         sys.stdout.write(_usage() + "\n")
         return
@@ -118,6 +188,9 @@ def main(argv: list[str] | None = None) -> None:
         sys.stderr.write(f"fbcl: unknown command {command!r}; commands: {', '.join(COMMANDS)}\n")
         raise SystemExit(2)
     module = importlib.import_module(COMMANDS[command])
+    if hasattr(module, "main"):  # not a Hydra app over conf/ (fbcl pipeline FILE ...): it parses its own argv
+        module.main(rest)
+        return
     verbs = getattr(module, "VERBS", None)
     verb = None
     if verbs:

@@ -22,7 +22,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("fbcl.agents",),  # policies: APF, the DQN
     ("fbcl.evaluation",),  # validation
     ("fbcl.training",),  # the trainer: Algorithm 1 over all of the above
-    ("fbcl.benchmarks", "fbcl.commands", "fbcl.cli"),  # entry points
+    ("fbcl.benchmarks", "fbcl.commands", "fbcl.cli", "fbcl.pipeline", "fbcl.reports"),  # entry points
 ]
 
 

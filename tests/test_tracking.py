@@ -169,7 +169,7 @@ def test_run_params_tags_and_finished(make_cfg, tmp_path):
     assert tags[TAG_CONFIG_HASH] == config_hash(cfg)
     assert tags[TAG_GIT_COMMIT]
     assert tags[TAG_OUTPUT_DIR] == str(tmp_path)
-    assert tags["mlflow.runName"] == "train"
+    assert tags["mlflow.runName"] == "train feedback seed=5 p=0.99"  # what ran, from the config
     assert run.data.metrics == {"train/loss": 0.5, "train/epsilon": 0.9}
     assert "mlflow ui --backend-store-uri" in tracker.ui_command and run_id in tracker.ui_command
     resolved = OmegaConf.load(tracker.download_artifact(CONFIG_ARTIFACT))

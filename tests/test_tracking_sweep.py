@@ -75,7 +75,7 @@ def test_sweep_jobs_share_one_parent(tmp_path, uri, request):
     assert parent.info.status == "FINISHED"
     child = client.get_run(children[0].run_id)
     assert child.data.tags[TAG_SWEEP_DIR] == str(sweep)
-    assert child.data.tags["mlflow.runName"] == "train seed=0"  # the job's overrides, logger ones left out
+    assert child.data.tags["mlflow.runName"] == "train feedback seed=0 p=0.99"  # seed said once, logger.* left out
 
     # another sweep gets another parent; a failing job marks its parent FAILED
     other = tmp_path / "multirun" / "2026-01-01" / "13-00-00"

@@ -5,7 +5,6 @@ from __future__ import annotations
 import platform
 from typing import Any
 
-import torch
 from omegaconf import DictConfig
 
 from fbcl.commands.common import format_table, output_path, show, write_json
@@ -37,6 +36,8 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
 
 def machine() -> dict[str, Any]:
     import os
+
+    import torch  # imported here: torch costs seconds to import and `fbcl --help` lists this module
 
     return {
         "cpu": platform.processor() or platform.machine(),

@@ -8,21 +8,26 @@ import math
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from omegaconf import DictConfig
 
 from fbcl.errors import ConfigError
-from fbcl.layouts.model import Layout
-from fbcl.layouts.resolve import arena_params, layout_from_config
-from fbcl.world.arena import World
-from fbcl.world.robot import specs_from_config
+
+if TYPE_CHECKING:
+    from fbcl.layouts.model import Layout
+    from fbcl.world.arena import World
 
 log = logging.getLogger(__name__)
 
 
 def make_world(cfg: DictConfig, layout: Layout | None = None, num_robots: int = 1, seed: int | None = None) -> World:
     """A World over ``layout`` (default: the config's ``obstacles``) with the config's physics."""
+    # imported here: every command imports this module, most never build a world (PyBullet)
+    from fbcl.layouts.resolve import arena_params, layout_from_config
+    from fbcl.world.arena import World
+    from fbcl.world.robot import specs_from_config
+
     layout = layout if layout is not None else layout_from_config(cfg.obstacles, **arena_params(cfg))
     robot, world = specs_from_config(cfg, layout)
     return World(robot, world, layout, num_robots, seed=cfg.seed if seed is None else seed)

@@ -17,7 +17,6 @@ import logging
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
 from fbcl.errors import ConfigError
@@ -105,7 +104,9 @@ def policy_reads(kind: str) -> tuple[set[str], dict[str, Why]]:
 
 def _override(text: str) -> tuple[str, str | None, bool]:
     """(key, value or None, is a sweep) of one override string, parsed as Hydra parses it."""
+    # Hydra imported where it parses: `fbcl --help` lists the commands without loading it
     from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
 
     try:
         (o,) = OverridesParser.create().parse_overrides([text])
@@ -157,6 +158,7 @@ def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
     another sweeper is picked or the sweep cannot be expanded here (then each job checks itself)."""
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
 
     try:
         parsed = OverridesParser.create().parse_overrides(list(overrides))
@@ -171,6 +173,8 @@ def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
 def check_sweep(overrides: Sequence[str], reads_of: Callable[[object], Reads], job: str) -> None:
     """Check every job of a ``-m`` sweep before any runs: compose each job's config (once per
     distinct set of overrides that could change what the command reads) and check its overrides."""
+    from hydra.errors import HydraException
+
     from fbcl.config.loader import load_config
 
     jobs = sweep_jobs(overrides)

@@ -166,7 +166,16 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     t0 = time.perf_counter()
     result = run_validation(cfg)
     payload = result.to_dict()
-    ui = track(cfg, result, payload)
+    from fbcl.tracking import rates_summary, run_description
+
+    rates = result.success_rates()
+    summary = (
+        f"{result.policy} on {result.suite or 'suite'}: "
+        f"{rates_summary(rates, sum(rates.values()) / len(rates) if rates else None)}; "
+        f"{result.episodes} episodes, {result.wall_s:.0f} s"
+    )
+    with run_description(summary):  # the description of the run track() records
+        ui = track(cfg, result, payload)
     show(
         f"policy {result.policy} on {result.suite or 'suite'}: {len(result.layouts)} layouts, "
         f"{result.episodes} episodes, {result.robot_steps} robot-steps in {result.wall_s:.1f} s"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 from dataclasses import dataclass, field
 from typing import Any, cast
 
@@ -14,6 +16,7 @@ from fbcl.config.curriculum import CurriculumConfig
 from fbcl.config.mutation import MutationConfig
 from fbcl.config.obstacles import ObstaclesConfig
 from fbcl.config.policy import PolicyConfig
+from fbcl.config.report import ReportConfig
 from fbcl.config.robot import RobotConfig
 from fbcl.config.tracking import LoggerConfig
 from fbcl.config.validation import ValidationConfig
@@ -38,6 +41,9 @@ class FbclConfig:
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
+    # fbcl report's settings (conf/report/<kind>.yaml, chosen with report=KIND); None unless chosen,
+    # so it is absent from every other command's config and config hash.
+    report: ReportConfig | None = None
     experiment: Any = None  # the chosen conf/experiment preset (its values land at the top level)
 
 
@@ -53,6 +59,12 @@ def register_configs() -> None:
 
 def schema_defaults() -> dict[str, Any]:
     """The typed schema's defaults as a plain resolved container (what a config is hashed against)."""
+    return copy.deepcopy(_schema_defaults())  # a fresh copy: callers may change theirs
+
+
+@functools.cache
+def _schema_defaults() -> dict[str, Any]:
+    # once per process: the structured config takes 35 ms, and every tracked job hashes against it
     out = OmegaConf.to_container(OmegaConf.structured(FbclConfig), resolve=True)
     assert isinstance(out, dict)
     return cast(dict[str, Any], out)  # omegaconf types keys as DictKeyType; a structured config's are str

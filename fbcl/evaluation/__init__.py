@@ -1,8 +1,18 @@
-"""Batched validation from fixed start positions: outcomes, rates, trajectories and their figures."""
+"""Batched validation from fixed start positions: outcomes, rates, trajectories and their figures.
 
-from fbcl.evaluation.figures import failure_map, trajectory_figure, write_figures
-from fbcl.evaluation.results import RESULT_OUTCOMES, LayoutResult, SuiteResult
-from fbcl.evaluation.runner import evaluate_layout, evaluate_suite, validation_max_steps
+The names below load on first use: importing ``fbcl.evaluation.results`` or ``.figures`` must not
+load the runner, and with it the PyBullet world.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from fbcl.evaluation.figures import failure_map, trajectory_figure, write_figures
+    from fbcl.evaluation.results import RESULT_OUTCOMES, LayoutResult, SuiteResult
+    from fbcl.evaluation.runner import evaluate_layout, evaluate_suite, validation_max_steps
 
 __all__ = [
     "RESULT_OUTCOMES",
@@ -15,3 +25,23 @@ __all__ = [
     "validation_max_steps",
     "write_figures",
 ]
+
+_HOME = {  # name -> the module that defines it
+    "failure_map": "fbcl.evaluation.figures",
+    "trajectory_figure": "fbcl.evaluation.figures",
+    "write_figures": "fbcl.evaluation.figures",
+    "RESULT_OUTCOMES": "fbcl.evaluation.results",
+    "LayoutResult": "fbcl.evaluation.results",
+    "SuiteResult": "fbcl.evaluation.results",
+    "evaluate_layout": "fbcl.evaluation.runner",
+    "evaluate_suite": "fbcl.evaluation.runner",
+    "validation_max_steps": "fbcl.evaluation.runner",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_HOME[name]), name)
+    globals()[name] = value  # once: later lookups find it without this hook
+    return value

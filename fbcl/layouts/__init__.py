@@ -6,14 +6,21 @@ world builds on it): ``model`` (the data, layout references), ``geometry`` (dist
 ``resolve`` (references and config nodes -> layouts), ``suite`` (validation suites, start poses),
 ``render`` (pictures).
 
-Light to import: the suite and rendering (matplotlib) modules load on demand:
+Light to import: the names below load on first use (``fbcl.layouts.model`` alone loads neither
+numpy's geometry nor the generators), and the suite and rendering (matplotlib) modules on demand:
 ``fbcl.layouts.suite``, ``fbcl.layouts.render``.
 """
 
-from fbcl.layouts.checks import check_layout, layout_violations
-from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, is_layout_file, layout_from_dict
-from fbcl.layouts.mutate import mutate_layout
-from fbcl.layouts.resolve import arena_params, generate, layout_from_config, load_layout_file
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from fbcl.layouts.checks import check_layout, layout_violations
+    from fbcl.layouts.model import Circle, Layout, LayoutError, Rectangle, is_layout_file, layout_from_dict
+    from fbcl.layouts.mutate import mutate_layout
+    from fbcl.layouts.resolve import arena_params, generate, layout_from_config, load_layout_file
 
 __all__ = [
     "Circle",
@@ -30,3 +37,20 @@ __all__ = [
     "load_layout_file",
     "mutate_layout",
 ]
+
+_HOME = {  # name -> the module that defines it
+    **dict.fromkeys(("check_layout", "layout_violations"), "fbcl.layouts.checks"),
+    **dict.fromkeys(
+        ("Circle", "Layout", "LayoutError", "Rectangle", "is_layout_file", "layout_from_dict"), "fbcl.layouts.model"
+    ),
+    "mutate_layout": "fbcl.layouts.mutate",
+    **dict.fromkeys(("arena_params", "generate", "layout_from_config", "load_layout_file"), "fbcl.layouts.resolve"),
+}
+
+
+def __getattr__(name: str) -> object:
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_HOME[name]), name)
+    globals()[name] = value  # once: later lookups find it without this hook
+    return value

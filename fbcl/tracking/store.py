@@ -34,6 +34,9 @@ DEFAULT_ARTIFACTS = "mlartifacts"  # beside a SQLite store
 TAG_COMMAND = "fbcl.command"
 TAG_CURRICULUM = "fbcl.curriculum"
 TAG_GIT_COMMIT = "fbcl.git_commit"
+TAG_CODE_VERSION = "fbcl.code_version"  # the commit, +dirty.<hash> of uncommitted changes (code_version())
+TAG_STAGE = "fbcl.stage"  # logger.stage: the pipeline stage
+TAG_JOB = "fbcl.job"  # logger.job: the job's sweep values within its stage
 TAG_OUTPUT_DIR = "fbcl.hydra_output_dir"
 TAG_CONFIG_HASH = "fbcl.config_hash"
 TAG_SWEEP_DIR = "fbcl.sweep_dir"
@@ -42,6 +45,7 @@ TAG_RESUMES = "fbcl.resumes"  # how many times the run was reopened
 TAG_ERROR = "fbcl.error"  # the exception that ended a FAILED run
 TAG_PARENT = "mlflow.parentRunId"
 TAG_RUN_NAME = "mlflow.runName"
+TAG_DESCRIPTION = "mlflow.note.content"  # what the MLflow UI shows as the run's description
 
 TERMINAL = ("FINISHED", "FAILED", "KILLED")
 
@@ -240,9 +244,19 @@ def find_resumable_run(config_hash: str, command: str, cfg: Any = None) -> str |
     return runs[0].info.run_id if runs else None
 
 
-def find_finished_run(config_hash: str, command: str, cfg: Any = None) -> str | None:
-    """The newest FINISHED run with this config hash and command (a pipeline stage already done)."""
-    runs = find_runs(config_hash, command, cfg=cfg, statuses=("FINISHED",), max_results=50)
+def find_finished_run(config_hash: str, command: str, cfg: Any = None, code_version: str | None = None) -> str | None:
+    """The newest FINISHED run with this config hash and command (a pipeline stage already done),
+    or None. With ``code_version``, only runs tagged with that ``fbcl.code_version`` count: a
+    result of other code is not "done" for this code. Deleted runs never count."""
+    store = _existing_store(cfg)
+    if store is None:
+        return None
+    tags = {TAG_CONFIG_HASH: config_hash, TAG_COMMAND: command}
+    if code_version is not None:
+        tags[TAG_CODE_VERSION] = code_version
+    # the status in the filter (not after it), so one result is enough however many others exist
+    unfinished = ("RUNNING", "SCHEDULED", "FAILED", "KILLED")
+    runs = search(store.client, store.experiment_id, tags, exclude_statuses=unfinished, max_results=1)
     return runs[0].info.run_id if runs else None
 
 

@@ -9,7 +9,11 @@ The contract (URIs, tags, metric keys, artifacts) is in docs/tracking.md.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+import copy
 import functools
+import hashlib
 import json
 import logging
 import os
@@ -19,7 +23,7 @@ import subprocess
 import tempfile
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -28,19 +32,24 @@ from urllib.request import url2pathname
 
 from omegaconf import OmegaConf
 
+from fbcl.config.obstacles import is_layout_file
 from fbcl.errors import ConfigError
 from fbcl.tracking.params import MAX_PARAM_VALUE, _plain, hash_of, params_of, resolved_container
 from fbcl.tracking.store import (
+    TAG_CODE_VERSION,
     TAG_COMMAND,
     TAG_CONFIG_HASH,
     TAG_CURRICULUM,
+    TAG_DESCRIPTION,
     TAG_ERROR,
     TAG_GIT_COMMIT,
+    TAG_JOB,
     TAG_OUTPUT_DIR,
     TAG_PARENT,
     TAG_RESUMES,
     TAG_ROLE,
     TAG_RUN_NAME,
+    TAG_STAGE,
     TAG_SWEEP_DIR,
     artifact_location,
     client_for,
@@ -60,23 +69,93 @@ CONFIG_ARTIFACT = "config/resolved.yaml"
 HYDRA_ARTIFACTS = "hydra"  # the job's .hydra/ folder (config, hydra config, overrides)
 _SIGTERM_EXIT = 128 + int(signal.SIGTERM)  # the shell's exit code for a process ended by SIGTERM
 _MAX_TAG = 5000
+_MAX_RUN_NAME = 200
+_REPO = Path(__file__).resolve().parents[2]  # the fbcl checkout, when run from one
+
+# set by ``run_description``; a Tracker started inside that block takes it
+_PENDING_DESCRIPTION: contextvars.ContextVar[str | None] = contextvars.ContextVar("fbcl_description", default=None)
 
 
 @functools.lru_cache(maxsize=1)
 def git_commit() -> str:
     """HEAD of the fbcl checkout this code runs from, or "unknown" (an installed wheel, no git)."""
-    repo = Path(__file__).resolve().parents[2]
     try:
         top = subprocess.run(
-            ["git", "-C", str(repo), "rev-parse", "--show-toplevel", "HEAD"], capture_output=True, text=True, timeout=10
+            ["git", "-C", str(_REPO), "rev-parse", "--show-toplevel", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
         )
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     lines = top.stdout.split()
     # only fbcl's own checkout counts, not some repository that happens to contain site-packages
-    if top.returncode != 0 or len(lines) != 2 or Path(lines[0]).resolve() != repo:
+    if top.returncode != 0 or len(lines) != 2 or Path(lines[0]).resolve() != _REPO:
         return "unknown"
     return lines[1]
+
+
+@functools.lru_cache(maxsize=1)
+def code_version() -> str:
+    """The code this process runs: the commit of the fbcl checkout, plus ``+dirty.<12 hex>`` when
+    the working tree differs from it, else "unknown" (no checkout, or git fails).
+
+    The hex digits are the SHA-256 of ``git diff HEAD --binary`` and of each untracked, not
+    ignored file's name and contents, so two dirty trees share a version only if their code is
+    the same. Taken once per process (the code a process imported does not change under it).
+    """
+    commit = git_commit()
+    if commit == "unknown":
+        return commit
+
+    def git(*args: str) -> bytes:
+        # no optional locks: reading the tree must never rewrite the index under other users
+        done = subprocess.run(
+            ["git", "--no-optional-locks", "-C", str(_REPO), *args], capture_output=True, timeout=60, check=True
+        )
+        return done.stdout
+
+    try:
+        diff = git("diff", "HEAD", "--binary", "--no-color", "--no-ext-diff")
+        listed = git("ls-files", "--others", "--exclude-standard", "-z")
+        untracked = sorted(name for name in listed.split(b"\0") if name)
+    except (OSError, subprocess.SubprocessError) as exc:
+        log.warning("code version unknown: git failed in %s (%s)", _REPO, exc)
+        return "unknown"
+    if not diff and not untracked:
+        return commit
+    digest = hashlib.sha256(diff)
+    for name in untracked:
+        digest.update(b"\0" + name + b"\0")
+        path = _REPO / os.fsdecode(name)
+        try:
+            if path.is_symlink():
+                digest.update(os.fsencode(os.readlink(path)))
+            elif path.is_file():
+                with open(path, "rb") as fh:
+                    for chunk in iter(lambda: fh.read(1 << 20), b""):
+                        digest.update(chunk)
+        except OSError:  # removed or unreadable since git listed it: its name still counts
+            pass
+    return f"{commit}+dirty.{digest.hexdigest()[:12]}"
+
+
+def rates_summary(rates: Mapping[str, float], mean: float | None = None) -> str:
+    """``V1 1.000 V2 0.998 mean 0.999``: success rate per layout, then their mean (for descriptions)."""
+    text = " ".join(f"{name} {float(rate):.3f}" for name, rate in rates.items())
+    return text if mean is None else f"{text} mean {float(mean):.3f}"
+
+
+@contextlib.contextmanager
+def run_description(text: str) -> Iterator[None]:
+    """A Tracker started inside this block that ends FINISHED gets ``text`` as its description,
+    unless it sets its own (``Tracker.set_description``): for a caller that can sum a run up but
+    does not hold its Tracker."""
+    token = _PENDING_DESCRIPTION.set(str(text))
+    try:
+        yield
+    finally:
+        _PENDING_DESCRIPTION.reset(token)
 
 
 @dataclass
@@ -114,10 +193,88 @@ def hydra_job() -> HydraJob | None:
         return None
 
 
-def _default_run_name(command: str, job: HydraJob | None) -> str:
-    skip = ("resume=", "out=", "logger.", "logger=", "hydra.", "hydra/")
-    overrides = [o for o in (job.overrides if job else []) if not o.lstrip("+~").startswith(skip)]
-    return (command + (" " + " ".join(overrides) if overrides else ""))[:200]
+# Override keys the default run name leaves out: they do not change what a run computes
+_NAME_SKIP = ("resume", "out", "logger", "hydra")
+
+
+def _dig(container: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = container
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def _layout_label(ref: Any) -> str:
+    """A layout reference as its canonical name: ``t2`` -> ``T2``, a file by its stem."""
+    text = str(ref)
+    return Path(text).stem if is_layout_file(text) else text.upper()
+
+
+def _obstacles_label(container: Mapping[str, Any]) -> str | None:
+    if _dig(container, "obstacles.file"):
+        return Path(str(_dig(container, "obstacles.file"))).stem
+    name = _dig(container, "obstacles.name")
+    return None if name in (None, "", "???") else str(name)
+
+
+def _number(value: Any) -> str:
+    return format(value, "g") if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
+
+
+def default_run_name(
+    command: str, container: Mapping[str, Any], overrides: Sequence[str] = (), verb: str | None = None
+) -> str:
+    """What ran, from the resolved config, then the job's other command-line overrides.
+
+    ``train feedback seed=0 p=0.99``, ``train single T2 seed=1 p=0.99``, ``validate apf paper``,
+    ``validate checkpoint paper``, ``rollout apf V3``, ``report table4`` (the verb), each followed
+    by the overrides the name does not already say (``experiment=smoke``; ``resume``, ``out``,
+    ``logger.*`` and ``hydra.*`` left out). At most 200 characters.
+    """
+    parts = [command] + ([verb] if verb else [])
+    said: set[str] = set()  # override keys the parts already say
+    if command == "train":
+        kind = _dig(container, "curriculum.kind")
+        if kind is not None:
+            parts.append(str(kind))
+            said |= {"curriculum", "curriculum.kind"}
+        if kind == "single":
+            layouts = _dig(container, "curriculum.layouts") or []
+            label = _layout_label(layouts[0]) if layouts else _obstacles_label(container)
+            if label:
+                parts.append(label)
+                said |= {"curriculum.layouts", "obstacles", "obstacles.name", "obstacles.file"}
+        if _dig(container, "seed") is not None:
+            parts.append(f"seed={_number(_dig(container, 'seed'))}")
+            said.add("seed")
+        p = _dig(container, "curriculum.p_success")
+        if p is not None:
+            parts.append(f"p={_number(p)}")
+            said.add("curriculum.p_success")
+            if _dig(container, "validation.p_success") == p:  # the curriculum's p interpolates it
+                said.add("validation.p_success")
+    elif command in ("validate", "rollout"):
+        scripted = command == "rollout" and _dig(container, "rollout.actions") is not None
+        kind = "scripted" if scripted else _dig(container, "policy.kind")
+        if kind is not None:
+            parts.append(str(kind))
+            said |= {"policy", "policy.kind"}
+        if command == "validate":
+            suite = _dig(container, "validation.name")
+            if suite:
+                parts.append(str(suite))
+                said |= {"validation", "validation.name"}
+        elif (label := _obstacles_label(container)) is not None:
+            parts.append(label)
+            said |= {"obstacles", "obstacles.name", "obstacles.file"}
+    for override in overrides:
+        key = override.lstrip("+~").split("=", 1)[0].split("@", 1)[0]
+        if key in said or any(key == skip or key.startswith((skip + ".", skip + "/")) for skip in _NAME_SKIP):
+            continue
+        parts.append(override)
+    return " ".join(parts)[:_MAX_RUN_NAME]
 
 
 def _exit_status(exc: BaseException | None) -> tuple[str, str | None]:
@@ -159,6 +316,7 @@ class Tracker:
         run_name: str | None = None,
         output_dir: str | Path | None = None,
         tags: Mapping[str, Any] | None = None,
+        verb: str | None = None,
     ) -> None:
         if not command or not isinstance(command, str):
             raise ConfigError(f"Tracker: command must be a non-empty string, got {command!r}")
@@ -175,6 +333,7 @@ class Tracker:
         self.params = params_of(self._container, int(self.settings.max_param_list))
         self._extra_tags = {str(k): str(v) for k, v in (tags or {}).items()}
         self._run_name = run_name or self.settings.run_name or None
+        self._verb = verb  # a subcommand (fbcl report table4): said after the command in the default name
         self._output_dir = Path(output_dir) if output_dir is not None else None
 
         self.run_id: str | None = None
@@ -192,6 +351,8 @@ class Tracker:
         self._jsonl_ready: set[str] = set()
         self._prev_sigterm: Any = None
         self._sigterm_installed = False
+        self._description: str | None = None  # set_description's text
+        self._pending_description: str | None = None  # run_description's, taken at start
         self._state = "new"
 
     # -- lifecycle ------------------------------------------------------------------------------
@@ -214,8 +375,11 @@ class Tracker:
         if self._state != "new":
             raise RuntimeError("Tracker.start: a Tracker runs once; make a new one for the next job")
         self._state = "running"
+        self._pending_description = _PENDING_DESCRIPTION.get()
         job = hydra_job()
-        self.run_name = self._run_name or _default_run_name(self.command, job)
+        self.run_name = self._run_name or default_run_name(
+            self.command, self._container, job.overrides if job else (), self._verb
+        )
         if not self.enabled:
             self.local_dir = self._local_dir(job, f"untracked-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}")
             log.info("MLflow tracking is off (logger.enabled=false): nothing is recorded")
@@ -235,6 +399,7 @@ class Tracker:
             raise
         tags = self._tags(job)
         parent = self.parent_run_id
+        stale = False  # a reopened run's description says how its last launch ended
         nested = mlflow.active_run() is not None  # e.g. a pipeline run active in this process
         if run_id is not None:
             old = client.get_run(run_id)
@@ -247,6 +412,7 @@ class Tracker:
             active = mlflow.start_run(run_id=run_id, nested=nested, tags=tags)
             self._logged_params = dict(old.data.params)
             self.resumed = True
+            stale = old.data.tags.get(TAG_DESCRIPTION, "").startswith(("FAILED: ", "KILLED: "))
         else:
             if parent is None and job is not None and job.multirun and job.sweep_dir:
                 parent = self._sweep_parent_id(client, exp_id, job.sweep_dir)
@@ -256,6 +422,8 @@ class Tracker:
         self.run_id = active.info.run_id
         self.artifact_uri = active.info.artifact_uri
         try:
+            if self.resumed and stale:
+                client.delete_tag(self.run_id, TAG_DESCRIPTION)  # how the last launch ended: no longer so
             if parent is not None:
                 # fluent start_run nests under whatever run is active; the asked-for parent wins
                 client.set_tag(self.run_id, TAG_PARENT, parent)
@@ -298,11 +466,19 @@ class Tracker:
             return self.ui_command
         import mlflow
 
+        from fbcl.tracking.server import served_store
+
         client = self._client
         assert client is not None and self.run_id is not None
         try:
             if error:
                 client.set_tag(self.run_id, TAG_ERROR, error[:_MAX_TAG])
+            if status != "FINISHED":
+                # the runs table says how it ended without opening the run
+                ended = f"{status}: {error or 'interrupted'}" + (f"; {self._description}" if self._description else "")
+                client.set_tag(self.run_id, TAG_DESCRIPTION, ended[:_MAX_TAG])
+            elif self._description is None and self._pending_description:
+                client.set_tag(self.run_id, TAG_DESCRIPTION, self._pending_description[:_MAX_TAG])
             if self._on_fluent_stack(mlflow):
                 # runs a caller started inside ours and left open end with it
                 while (active := mlflow.active_run()) is not None and active.info.run_id != self.run_id:
@@ -315,7 +491,10 @@ class Tracker:
         finally:
             self.ui_command = (
                 f"MLflow run {self.run_id} {status} (experiment {self.settings.experiment!r}): "
-                + ui_command(self.tracking_uri or "", self.experiment_id, self.run_id)
+                # a sweep's local server stops with the sweep: name the store behind it instead
+                + ui_command(
+                    served_store(self.tracking_uri) or self.tracking_uri or "", self.experiment_id, self.run_id
+                )
             )
             log.info("%s", self.ui_command)
         return self.ui_command
@@ -376,6 +555,7 @@ class Tracker:
         tags = {
             TAG_COMMAND: self.command,
             TAG_GIT_COMMIT: git_commit(),
+            TAG_CODE_VERSION: code_version(),
             TAG_OUTPUT_DIR: str(job.output_dir) if job and job.output_dir else str(Path.cwd()),
             TAG_CONFIG_HASH: self.config_hash,
             TAG_RUN_NAME: self.run_name or self.command,
@@ -385,6 +565,9 @@ class Tracker:
             tags[TAG_CURRICULUM] = str(curriculum["kind"])
         if job is not None and job.multirun and job.sweep_dir:
             tags[TAG_SWEEP_DIR] = job.sweep_dir
+        for tag, value in ((TAG_STAGE, self.settings.stage), (TAG_JOB, self.settings.job)):
+            if value is not None:
+                tags[tag] = str(value)
         tags.update(self._extra_tags)
         return tags
 
@@ -402,7 +585,13 @@ class Tracker:
         mine = client.create_run(
             exp_id,
             run_name=name,
-            tags={**tags, TAG_GIT_COMMIT: git_commit(), TAG_OUTPUT_DIR: sweep_dir, TAG_RUN_NAME: name},
+            tags={
+                **tags,
+                TAG_GIT_COMMIT: git_commit(),
+                TAG_CODE_VERSION: code_version(),
+                TAG_OUTPUT_DIR: sweep_dir,
+                TAG_RUN_NAME: name,
+            },
         ).info.run_id
         # parallel jobs may each have created one: all keep the oldest, the others are deleted
         found = search(client, exp_id, tags, max_results=10, oldest_first=True)
@@ -484,6 +673,58 @@ class Tracker:
 
         client, run_id = self._require()
         client.log_batch(run_id, tags=[RunTag(k, str(v)[:_MAX_TAG]) for k, v in tags.items()])
+
+    def set_description(self, text: str) -> None:
+        """The run's description (MLflow's ``mlflow.note.content``, shown in the UI's runs table and
+        on the run's page): what it did and found, so the table reads without opening a run.
+        A later call replaces it; a run that ends FAILED or KILLED gets the status in front."""
+        self._description = str(text)
+        if not self.enabled:
+            return
+        client, run_id = self._require()
+        client.set_tag(run_id, TAG_DESCRIPTION, self._description[:_MAX_TAG])
+
+    def log_model(self, module: Any, input_example: Any, *, name: str = "model", step: int = 0) -> str | None:
+        """Log a torch ``module`` as an MLflow PyTorch model of this run: it is listed under the
+        run's "Logged models", can be registered, and ``mlflow.pytorch.load_model(uri)`` loads it.
+
+        ``input_example``: a float32 batch the module takes (a real one: it is stored with the
+        model); the signature is inferred from it and the module's output. Metrics this run logged
+        at ``step`` are linked to the model. Saved as a torch.export graph ("pt2"), which loads
+        without fbcl's code and without unpickling. Returns the model's URI (``models:/m-...``),
+        or None when tracking is off or ``logger.log_model=false``.
+        """
+        if not self.enabled or not self.settings.log_model:
+            return None
+        _, run_id = self._require()
+        t0 = time.perf_counter()
+        import mlflow
+        import mlflow.pytorch
+        import numpy as np
+        import torch
+        from mlflow.models import infer_signature
+
+        example = np.ascontiguousarray(input_example, dtype=np.float32)
+        module = copy.deepcopy(module).cpu().eval()  # the caller's network stays where and as it is
+        with torch.no_grad():
+            output = module(torch.from_numpy(example)).numpy()
+        assert self.tracking_uri is not None  # set when the run started
+        mlflow.set_tracking_uri(self.tracking_uri)  # MLflow logs models through its fluent store
+        info = mlflow.pytorch.log_model(
+            module,
+            name=name,
+            input_example=example,
+            signature=infer_signature(example, output),
+            # given, so MLflow does not spend seconds inferring them from the imported modules
+            pip_requirements=[f"torch=={torch.__version__}"],
+            serialization_format="pt2",
+            step=int(step),
+            run_id=run_id,  # this run, whatever run is active in the fluent API
+        )
+        if info.run_id != run_id:
+            raise RuntimeError(f"log_model: MLflow logged the model to run {info.run_id}, not {run_id}")
+        log.info("logged model %s (%s) of run %s in %.1f s", name, info.model_uri, run_id, time.perf_counter() - t0)
+        return str(info.model_uri)
 
     def log_metrics(self, metrics: Mapping[str, Any], step: int) -> None:
         """One batched call; None values are skipped. Use ``last_step`` to never log a step twice."""

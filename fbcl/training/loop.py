@@ -8,6 +8,7 @@ every V passes or a budget runs out, with a full pass over the suite.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -57,6 +58,7 @@ class TrainResult:
     last: dict[str, float] | None = None  # the last network's full pass, when final_round is not the last
     last_mean_success_rate: float | None = None
     ui: str | None = None  # the command that opens the MLflow UI on the run's store
+    model_uri: str | None = None  # the final network as an MLflow model (models:/m-...), if logged
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -308,7 +310,21 @@ class CurriculumTrainer:
         self.tracker.log_metrics({"final/round": final_round}, step=last_round)
         self.publish.copy(final_path, "model", "final.pt")
         self.publish.figures(self.history, self.controller.validation_order(), result)
+        model_uri = None
+        if self.tracker.enabled and self.tracker.settings.log_model:
+            model_uri = self.publish.model(policy.q_network, self._observation_example(policy), step=last_round)
         wall = self._wall(start)
+        made = sum(1 for d in self.controller.decisions if d.to_record().get("action") == "new_env")
+        # the run's totals, so a report reads them as metrics (wall: training + validation, resumed parts summed)
+        self.tracker.log_metrics(
+            {
+                "final/wall_s": wall,
+                "final/frames": self.agent.counters.frames,
+                "final/rounds": last_round,
+                "final/layouts_made": made,
+            },
+            step=last_round,
+        )
         log.info(
             "final: mean success %.3f over %d layouts with round %d's network after %d rounds, %d frames, %.0f s%s",
             mean,
@@ -319,7 +335,7 @@ class CurriculumTrainer:
             wall,
             "" if last_mean is None else f" (the last network: mean {last_mean:.3f})",
         )
-        return TrainResult(
+        train_result = TrainResult(
             run_id=self.tracker.run_id,
             rounds=last_round,
             frames=self.agent.counters.frames,
@@ -333,7 +349,52 @@ class CurriculumTrainer:
             final_round=final_round,
             last=last,
             last_mean_success_rate=last_mean,
+            model_uri=model_uri,
         )
+        self.publish.describe(
+            self.controller.decisions[-1],
+            final=final,
+            mean=mean,
+            rounds=last_round,
+            final_round=final_round,
+            last_mean=last_mean,
+            training_layouts=train_result.training_layouts,
+            frames=train_result.frames,
+            wall_s=wall,
+        )
+        return train_result
+
+    def _observation_example(self, policy: GreedyPolicy, k: int = 8) -> np.ndarray:
+        """Real observation stacks for the logged model's input example: ``policy`` playing from
+        ``k`` starts spread over the first validation layout's perimeter, as validation plays
+        them, taken a few steps in so each stack holds distinct states. Shape [<= k, obs_dim]."""
+        from fbcl.agents.policy import policy_frames
+        from fbcl.evaluation.runner import play
+        from fbcl.layouts.suite import validation_starts
+        from fbcl.world.arena import World
+        from fbcl.world.robot import specs_from_config
+
+        layout = self.setup.suite[0]
+        radius, size = float(self.cfg.robot.diameter) / 2, tuple(float(v) for v in self.cfg.world.size)
+        starts = validation_starts(self.cfg.validation, layout, radius, size=size)
+        starts = starts[np.unique(np.linspace(0, len(starts) - 1, min(k, len(starts))).round().astype(int))]
+        robot, spec = specs_from_config(self.cfg, layout)
+        seen: list[np.ndarray] = []
+
+        class Recording:  # the policy, keeping the stacks it is shown
+            name = policy.name
+            frames = policy_frames(policy)
+
+            def act(self, stacks: np.ndarray) -> np.ndarray:
+                seen.append(np.array(stacks, dtype=np.float32))
+                return policy.act(stacks)
+
+        world_spec = dataclasses.replace(spec, sync_robot_bodies=False)
+        with World(robot, world_spec, layout, len(starts), seed=int(self.cfg.validation.seed)) as world:
+            for _ in play(world, starts, Recording()):
+                if len(seen) >= Recording.frames:
+                    break
+        return seen[-1]
 
 
 def _mean(rates: dict[str, float]) -> float:

@@ -1,5 +1,5 @@
 """What a training run writes to MLflow: each round's metrics and artifacts, the final pass, the
-models and the figures (the tracking contract, docs/tracking.md).
+models, the figures and the run's description (the tracking contract, docs/tracking.md).
 
 Everything a round publishes is derived from state already saved on disk, so publishing a round
 twice (a resumed run catching up on what an interrupted launch saved but did not publish) writes
@@ -11,14 +11,18 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from fbcl.curriculum import CurriculumController
+from fbcl.curriculum import CurriculumController, Decision
 from fbcl.evaluation.results import SuiteResult, outcome_metrics
 from fbcl.layouts.model import Layout
+from fbcl.tracking import rates_summary
 from fbcl.training.state import RoundRecord, RunState
+
+if TYPE_CHECKING:
+    from torch import nn
 
 
 class RunPublisher:
@@ -86,6 +90,16 @@ class RunPublisher:
             shutil.copy2(path, target)
             self.tracker.log_artifact(target, artifact_dir)
 
+    def model(self, network: nn.Module, input_example: Any, step: int) -> str | None:
+        """The final greedy Q network (observation scaling included) as the run's MLflow model
+        ``model``, beside the plain checkpoint model/final.pt; None when logger.log_model=false."""
+        return self.tracker.log_model(network, input_example, name="model", step=step)
+
+    def describe(self, stop: Decision, **summary: Any) -> None:
+        """The run's description: the final rates, rounds, layouts, frames, wall time and why it
+        stopped (``summary``: :func:`train_summary`'s arguments)."""
+        self.tracker.set_description(train_summary(stop=stop, **summary))
+
     def figures(self, history: Sequence[RoundRecord], validation_order: Sequence[str], result: SuiteResult) -> None:
         """The paper's figures: success per round (Fig. 5), rewards (Fig. 6), trajectories of the
         final pass (Fig. 7) and the curriculum graph (Fig. 2)."""
@@ -100,3 +114,44 @@ class RunPublisher:
         }
         for name, fig in figures.items():
             self.tracker.log_figure(fig, name)
+
+
+def _count(n: int) -> str:
+    return str(n) if n < 10_000 else f"{n / 1e3:.0f}k" if n < 1_000_000 else f"{n / 1e6:.1f}M"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.1f} min" if seconds < 7200 else f"{seconds / 3600:.1f} h"
+
+
+def train_summary(
+    *,
+    final: Mapping[str, float],
+    mean: float,
+    rounds: int,
+    final_round: int,
+    last_mean: float | None,
+    training_layouts: Sequence[str],
+    frames: int,
+    wall_s: float,
+    stop: Decision,
+) -> str:
+    """One line for the runs table, e.g. ``V1 1.000 V4 0.975 mean 0.988; 5 rounds, 3 training
+    layouts (T1 T2 T3), 2.6k frames, 42 s; done: all 2 validation layouts passed (success >= 0.99)``."""
+    text = rates_summary(final, mean)
+    if final_round != rounds:
+        text += (
+            f" (round {final_round}'s network"
+            + ("" if last_mean is None else f"; the last: mean {last_mean:.3f}")
+            + ")"
+        )
+    names = list(training_layouts)
+    shown = " ".join(names) if len(names) <= 6 else f"{names[0]} … {names[-1]}"
+    why = stop.reason.split("; the run ends")[0]  # a budget's reason goes on with what it would have done
+    return (
+        f"{text}; {rounds} round{'s' if rounds != 1 else ''}, {len(names)} training "
+        f"layout{'s' if len(names) != 1 else ''} ({shown}), {_count(frames)} frames, "
+        f"{_duration(wall_s)}; {stop.action}: {why}"
+    )

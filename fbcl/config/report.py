@@ -1,0 +1,161 @@
+"""Schema of conf/report/*.yaml: what ``fbcl report report=KIND`` reads from finished MLflow runs
+and how it lays the numbers out, plus the value checks that need no other package.
+
+Three kinds, picked with ``report=KIND``:
+
+* ``table4``: the paper's Table 4 (success per validation layout and method). Each column is
+  declared in ``columns``: the stage of ``runs`` whose runs fill it and, where one stage fills
+  several columns (``single``: one training layout per column), the run param that tells them apart.
+* ``sweep``: final success per layout, rounds, layouts made, frames and wall time of ``fbcl train``
+  runs, one row group per value of the ``by`` params (e.g. ``curriculum.p_success``).
+* ``robustness``: ``fbcl validate`` runs of one model, grouped by the noise params in ``by``.
+
+``runs`` maps a pipeline stage to its MLflow run ids (``'report.runs={apf:[ID1],single:[ID2,ID3]}'``);
+the pipeline runner fills it with the stages a report ``needs``. The root ``report`` node is absent
+(None) unless a kind is chosen, so it changes no other command's config hash.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fbcl.errors import ConfigError
+
+REPORT_KINDS = ("table4", "sweep", "robustness")
+
+
+@dataclass
+class ColumnConfig:
+    """One column of ``report=table4``: which runs fill it and which paper column it sits beside."""
+
+    label: str = ""  # the column's header in fbcl's table, the CSV and the figure (e.g. T2)
+    stage: str = ""  # the key of report.runs whose runs fill this column (e.g. single)
+    # A run param (a flattened config key, as MLflow logs it) that picks this column's runs out of
+    # the stage's, with `value`; null: every run of the stage. T1..T4 are one stage `single`, told
+    # apart by the training layout each run trained in (obstacles.name).
+    param: str | None = None
+    value: str | None = None  # the param's value as MLflow logged it (a string, e.g. T2)
+    # The column of the paper's Table 4 (fbcl.reports.paper.PAPER_TABLE4) shown beside this one in
+    # the second table and the figure; null: none.
+    paper: str | None = None
+
+
+@dataclass
+class ReportConfig:
+    kind: str = ""  # one of REPORT_KINDS: table4 | sweep | robustness (set by conf/report/<kind>.yaml)
+    # Pipeline stage -> MLflow run ids of that stage's finished runs (a mapping of lists of
+    # strings). The runner fills it with the stages the report needs; standalone, give it on the
+    # command line. Typed Any: Hydra merges a `{stage:[...]}` override into a typed dict as into a
+    # struct and refuses new stages; check_report_config checks the shape instead.
+    runs: Any = None
+    # Directory the report's files go to, relative to the working directory (made if missing);
+    # null: outputs/reports/<kind>/. The pipeline runner passes outputs/pipelines/<pipeline>/.
+    out_dir: str | None = None
+    # Validation layouts reported, in this order (canonical names: V1, T2); null: every layout the
+    # runs were validated on, in natural order. A run without one of them is refused.
+    layouts: list[str] | None = None
+    # table4: the columns, left to right (conf/report/table4.yaml declares the paper's six).
+    columns: list[ColumnConfig] = field(default_factory=list)
+    # table4: also write the paper's Table 4 (below fbcl's, and beside it in the figure).
+    paper: bool = True
+    # sweep, robustness: run params (flattened config keys, e.g. curriculum.p_success,
+    # world.noise.sensor_std) whose values group the runs; one row group per distinct value.
+    by: list[str] = field(default_factory=list)
+
+
+def default_out_dir(kind: str) -> Path:
+    """Where a report writes when ``report.out_dir`` is null: outputs/reports/<kind>/."""
+    return Path("outputs") / "reports" / kind
+
+
+def check_report_config(node: Any) -> ReportConfig:
+    """The ``report`` node as a checked ReportConfig: a kind chosen and known, runs given, the
+    fields of the kind set. Raised before any run is read or file written."""
+    if node is None:
+        raise ConfigError(
+            f"report: no report kind chosen; pick one with report=KIND ({' | '.join(REPORT_KINDS)}), "
+            f"e.g. fbcl report report=table4 'report.runs={{apf:[RUN_ID]}}'"
+        )
+    from omegaconf import OmegaConf
+
+    cfg = node if isinstance(node, ReportConfig) else OmegaConf.to_object(node)
+    assert isinstance(cfg, ReportConfig)  # the schema types the node
+    if cfg.kind not in REPORT_KINDS:
+        raise ConfigError(f"report.kind: {cfg.kind!r} is not a report kind; allowed: {list(REPORT_KINDS)}")
+    cfg.runs = report_runs(cfg.runs)
+    if cfg.out_dir is not None:
+        out = Path(cfg.out_dir)
+        if not str(cfg.out_dir).strip():
+            raise ConfigError("report.out_dir: empty; give a directory, or null for outputs/reports/<kind>/")
+        if out.exists() and not out.is_dir():
+            raise ConfigError(f"report.out_dir: {cfg.out_dir!r} is a file; give a directory")
+    if cfg.layouts is not None and not cfg.layouts:
+        raise ConfigError("report.layouts: empty; list the layouts to report (e.g. [V1,V2]) or null for all")
+    if cfg.kind == "table4":
+        _check_columns(cfg)
+    elif not cfg.by:
+        example = "curriculum.p_success" if cfg.kind == "sweep" else "world.noise.sensor_std"
+        raise ConfigError(f"report.by: report={cfg.kind} groups runs by params; name them, e.g. report.by=[{example}]")
+    return cfg
+
+
+def report_runs(runs: Any) -> dict[str, list[str]]:
+    """``report.runs`` as stage -> run ids, refused unless a mapping of non-empty lists of strings.
+
+    Hydra reads an unquoted all-digit id (or one like ``12e45``) as a number, whose spelling is
+    lost: such an entry is refused with the quoting that keeps it a string.
+    """
+    example = "'report.runs={train:[RUN_ID1,RUN_ID2]}'"
+    if not runs or not isinstance(runs, dict):
+        raise ConfigError(
+            f"report.runs: no runs given (got {runs!r}); map each stage to its MLflow run ids, e.g. {example}"
+        )
+    out: dict[str, list[str]] = {}
+    for stage, ids in runs.items():
+        if isinstance(ids, str):
+            ids = [ids]
+        if not isinstance(ids, list):
+            raise ConfigError(f"report.runs.{stage}: {ids!r} is not a list of run ids; e.g. {example}")
+        for run_id in ids:
+            if not isinstance(run_id, str):
+                raise ConfigError(
+                    f"report.runs.{stage}: {run_id!r} is not a run id string (Hydra read it as a "
+                    f"{type(run_id).__name__}); quote it: {stage}:['{run_id}']"
+                )
+            if not run_id.strip():
+                raise ConfigError(f"report.runs.{stage}: an empty run id in {ids}")
+        clean = [str(i).strip() for i in ids]
+        twice = sorted({i for i in clean if clean.count(i) > 1})
+        if twice:
+            raise ConfigError(f"report.runs.{stage}: run {twice[0]!r} is given twice; each run counts once")
+        out[str(stage)] = clean
+    if not any(out.values()):
+        raise ConfigError(f"report.runs: every stage's list is empty ({out}); give run ids, e.g. {example}")
+    return out
+
+
+def _check_columns(cfg: ReportConfig) -> None:
+    if not cfg.columns:
+        raise ConfigError("report.columns: report=table4 needs its columns (conf/report/table4.yaml declares them)")
+    labels = [c.label for c in cfg.columns]
+    for i, column in enumerate(cfg.columns):
+        key = f"report.columns[{i}]"
+        if not column.label or not column.stage:
+            raise ConfigError(
+                f"{key}: a column needs a label and a stage (got label={column.label!r}, stage={column.stage!r})"
+            )
+        if labels.count(column.label) > 1:
+            raise ConfigError(f"{key}.label: {column.label!r} names two columns; labels must differ")
+        if (column.param is None) != (column.value is None):
+            raise ConfigError(
+                f"{key}: param and value go together (got param={column.param!r}, value={column.value!r})"
+            )
+    known = {c.stage for c in cfg.columns}
+    for stage in cfg.runs:
+        if stage not in known:
+            raise ConfigError(
+                f"report.runs.{stage}: stage {stage!r} fills no column of report.columns; the columns "
+                f"read the stages {sorted(known)}"
+            )

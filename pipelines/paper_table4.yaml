@@ -1,0 +1,30 @@
+# The paper's Table 4: success per validation layout (V1..V9, 400 starts each) of
+#   APF, the DQN trained alone in each of T1..T4 ("w/o curriculum"), and the feedback curriculum.
+#   fbcl pipeline run pipelines/paper_table4.yaml             (about 3.5 h on 2 cores with the basic launcher)
+#   fbcl pipeline run pipelines/paper_table4.yaml --dry-run   (the plan: jobs and which are done)
+#   fbcl pipeline run pipelines/paper_table4.yaml 'stages.proposed.sweep.seed=[0]'
+# Killed, the same command continues: finished jobs are skipped, an unfinished train resumes.
+# The table lands in outputs/pipelines/paper_table4/ (table4.md, table4.csv, table4.png) and on
+# the pipeline's MLflow run.
+name: paper_table4
+description: "The paper's Table 4: APF, DQN trained alone in T1..T4, and the feedback curriculum, on V1..V9"
+
+seeds: [0, 1, 2]
+single_wall_s: 600   # s of wall time per "w/o curriculum" job (training + its validations), the same for T1..T4
+launcher: basic      # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
+
+stages:
+  apf:
+    command: validate
+    overrides: [policy=apf, validation=paper]
+  single:
+    command: train
+    overrides: [curriculum=single, "curriculum.max_wall_s=${single_wall_s}"]
+    sweep: {obstacles: [t1, t2, t3, t4], seed: "${seeds}"}
+  proposed:
+    command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1740
+    sweep: {seed: "${seeds}"}
+  table:
+    command: report
+    needs: [apf, single, proposed]
+    overrides: [report=table4]

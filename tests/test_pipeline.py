@@ -1,0 +1,266 @@
+"""Declarative pipelines: the file format's checks, the plan, and whole runs of pipelines/smoke.yaml
+into a real MLflow SQLite store (finished jobs skipped, outputs passed on, the parent run)."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from fbcl.pipeline import PipelineError, load_pipeline
+from fbcl.pipeline.spec import job_label, override_value
+
+REPO = Path(__file__).resolve().parents[1]
+PIPELINES = REPO / "pipelines"
+
+
+def write(tmp_path: Path, text: str, name: str = "p.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+MINIMAL = """
+name: demo
+stages:
+  apf:
+    command: validate
+    overrides: [policy=apf]
+"""
+
+
+# -- the file format -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("path", sorted(PIPELINES.glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_pipelines_load(path: Path) -> None:
+    spec = load_pipeline(path)
+    assert spec.name == path.stem
+    assert spec.stages
+
+
+def test_stages_run_after_what_they_need_and_sweeps_multiply(tmp_path: Path) -> None:
+    spec = load_pipeline(
+        write(
+            tmp_path,
+            """
+            name: demo
+            seeds: [0, 1, 2]
+            stages:
+              table: {command: report, needs: [train], overrides: [report=sweep]}
+              train:
+                command: train
+                sweep: {curriculum.p_success: [0.9, 0.99], seed: "${seeds}"}
+            """,
+        )
+    )
+    assert list(spec.stages) == ["train", "table"]
+    jobs = spec.stages["train"].jobs()
+    assert len(jobs) == 6
+    assert [job_label(j) for j in jobs[:3]] == [
+        "curriculum.p_success=0.9 seed=0",
+        "curriculum.p_success=0.9 seed=1",
+        "curriculum.p_success=0.9 seed=2",
+    ]
+
+
+def test_overrides_change_the_files_keys(tmp_path: Path) -> None:
+    spec = load_pipeline(PIPELINES / "paper_table4.yaml", ["stages.proposed.sweep.seed=[0]", "single_wall_s=60"])
+    assert len(spec.stages["proposed"].jobs()) == 1
+    assert len(spec.stages["single"].jobs()) == 12
+    assert "curriculum.max_wall_s=60" in spec.stages["single"].overrides
+
+
+def test_override_values_are_hydra_text() -> None:
+    assert override_value("t1") == "t1"
+    assert override_value(0.95) == "0.95"
+    assert override_value(True) == "true"
+    assert override_value(None) == "null"
+    assert override_value("runs:/abc/model/final.pt") == "runs:/abc/model/final.pt"
+    assert override_value("a b") == "'a b'"
+    assert override_value(["v1", "v4"]) == "[v1,v4]"
+    assert override_value({"apf": ["x1"]}) == "{apf:[x1]}"
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("name: demo\nstages: [a, b]\n", "stages: a mapping"),
+        ("- just\n- a list\n", "a mapping with 'name'"),
+        ("name: demo\nstages:\n  a: {command: dance}\n", "stage 'a': command: 'dance': unknown command"),
+        ("name: demo\nstages:\n  a: {command: train, needz: [b]}\n", "stage 'a': needz: unknown stage key"),
+        ("name: demo\nstages:\n  a: {command: train, needs: [b]}\n", "stage 'a': needs: 'b' is not a stage"),
+        (
+            "name: demo\nstages:\n  a: {command: train, needs: [b]}\n  b: {command: train, needs: [a]}\n",
+            "cycle: a -> b -> a",
+        ),
+        ("name: demo\nstages:\n  a: {command: train, sweep: {seed: 3}}\n", "sweep.seed: 3: a non-empty list"),
+        ("name: demo\nstages:\n  a: {command: train, overrides: [seed]}\n", "'seed' is not a Hydra override"),
+        ("name: demo\nreuse: always\nstages:\n  a: {command: train}\n", "reuse: 'always'"),
+        ("name: 'no spaces'\nstages:\n  a: {command: train}\n", "name: 'no spaces'"),
+        (
+            "name: demo\nstages:\n  t: {command: train}\n"
+            "  v: {command: validate, overrides: ['policy.path=${stages.t.outputs.model}']}\n",
+            r"stage 'v': \$\{stages.t.outputs.model\}: stage 't' must be in needs",
+        ),
+        (
+            "name: demo\nstages:\n  t: {command: train}\n"
+            "  v: {command: validate, needs: [t], overrides: ['policy.path=${stages.t.outputs.weights}']}\n",
+            "exposes run_id, model, results; no output 'weights'",
+        ),
+        (
+            "name: demo\nstages:\n  t: {command: train, sweep: {seed: [0, 1]}}\n"
+            "  v: {command: validate, needs: [t], overrides: ['policy.path=${stages.t.outputs.model}']}\n",
+            "fans out into 2 jobs",
+        ),
+        (
+            "name: demo\nstages:\n  v: {command: validate, overrides: ['policy.path=${stages.x.outputs.model}']}\n",
+            "there is no stage 'x'",
+        ),
+    ],
+)
+def test_bad_files_are_refused_naming_file_stage_and_key(tmp_path: Path, text: str, match: str) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(PipelineError, match=match) as err:
+        load_pipeline(path)
+    assert str(path) in str(err.value)
+
+
+def test_an_unparsable_file_names_the_file(tmp_path: Path) -> None:
+    path = write(tmp_path, "name: demo\nstages: {a: [unclosed\n")
+    with pytest.raises(PipelineError, match="not a readable pipeline file"):
+        load_pipeline(path)
+
+
+def test_a_missing_file_and_a_bad_override(tmp_path: Path) -> None:
+    with pytest.raises(PipelineError, match="no such pipeline file"):
+        load_pipeline(tmp_path / "nope.yaml")
+    with pytest.raises(PipelineError, match="write key=value"):
+        load_pipeline(write(tmp_path, MINIMAL), ["stages"])
+
+
+# -- the plan: every job composed and checked before any runs ------------------------------------
+
+
+@pytest.fixture
+def store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fresh working directory and SQLite store for a pipeline run."""
+    monkeypatch.chdir(tmp_path)
+    db = tmp_path / "mlflow.db"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
+    return db
+
+
+@pytest.mark.parametrize(
+    "stage, match",
+    [
+        ("{command: train, overrides: [agent.no_such_key=1]}", r"stage 'a': fbcl train: .*no_such_key"),
+        ("{command: train, sweep: {agent.lrr: [0.1, 0.2]}}", r"stage 'a': job agent.lrr=0.1: fbcl train: .*lrr"),
+        ("{command: train, overrides: [policy=random]}", r"stage 'a': .*policy: fbcl train .*never reads policy"),
+        ("{command: validate, overrides: [obstacles=t2]}", r"stage 'a': .*never reads obstacles"),
+    ],
+)
+def test_bad_keys_are_refused_before_any_job_runs(tmp_path: Path, store: Path, stage: str, match: str) -> None:
+    from fbcl.commands.pipeline import run
+
+    path = write(tmp_path, f"name: demo\nstages:\n  ok: {{command: validate, overrides: [policy=apf]}}\n  a: {stage}\n")
+    with pytest.raises(PipelineError, match=match):
+        run(str(path))
+    assert not store.exists()  # nothing ran, nothing was recorded
+
+
+def test_a_dry_run_prints_the_plan_and_records_nothing(
+    tmp_path: Path, store: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fbcl.commands.pipeline import run
+
+    result = run(str(PIPELINES / "smoke.yaml"), dry_run=True)
+    out = capsys.readouterr().out
+    assert "pipeline smoke" in out and "stage single: fbcl train, 2 job(s), basic launcher" in out
+    assert "obstacles=t1" in out and "after proposed" in out
+    assert result["dry_run"] and result["run_id"] is None
+    assert [j["status"] for j in result["stages"]["single"]] == ["new", "new"]
+    assert not store.exists()
+
+
+# -- whole runs into a real store -----------------------------------------------------------------
+
+
+def _runs(db: Path) -> list:
+    from mlflow import MlflowClient
+
+    client = MlflowClient(tracking_uri=f"sqlite:///{db}")
+    exp = client.get_experiment_by_name("fbcl")
+    return list(client.search_runs([exp.experiment_id], max_results=1000)) if exp else []
+
+
+def test_a_stage_fans_out_and_a_rerun_skips_every_finished_job(
+    tmp_path: Path, store: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fbcl.commands.pipeline import run
+
+    path = write(
+        tmp_path,
+        """
+        name: tiny
+        overrides: ["validation.envs=[v1]", validation.max_starts=1, world.max_steps=50]
+        stages:
+          apf: {command: validate, overrides: [policy=apf], sweep: {seed: [0, 1]}}
+        """,
+    )
+    first = run(str(path))
+    assert [j["status"] for j in first["stages"]["apf"]] == ["ran", "ran"]
+    runs = _runs(store)
+    assert len(runs) == 3  # the parent and its two jobs
+    parent = next(r for r in runs if r.data.tags.get("fbcl.role") == "pipeline")
+    jobs = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    assert sorted(r.data.tags["fbcl.job"] for r in jobs) == ["seed=0", "seed=1"]
+    assert {r.data.tags["fbcl.stage"] for r in jobs} == {"apf"}
+    assert {r.data.params["seed"] for r in jobs} == {"0", "1"}
+    capsys.readouterr()
+    again = run(str(path), ["reuse=config"])  # matched by config alone: still the same parent run
+    assert again["run_id"] == first["run_id"]
+    assert [j["status"] for j in again["stages"]["apf"]] == ["cached", "cached"]
+    assert {j["run_id"] for j in again["stages"]["apf"]} == {r.info.run_id for r in jobs}
+    assert len(_runs(store)) == 3
+
+
+@pytest.mark.slow
+def test_smoke_pipeline_runs_once_then_every_job_is_found_done(
+    tmp_path: Path, store: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fbcl.commands.pipeline import run
+
+    first = run(str(PIPELINES / "smoke.yaml"))
+    runs = _runs(store)
+    parent = next(r for r in runs if r.data.tags.get("fbcl.role") == "pipeline")
+    assert parent.info.run_id == first["run_id"] and parent.info.status == "FINISHED"
+    children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parent.info.run_id]
+    by_stage: dict[str, list] = {}
+    for r in children:
+        by_stage.setdefault(r.data.tags["fbcl.stage"], []).append(r)
+    assert {s: len(v) for s, v in by_stage.items()} == {"apf": 1, "single": 2, "proposed": 1, "replay": 1, "table": 1}
+    for r in children:
+        assert r.info.status == "FINISHED"
+        assert r.data.tags["fbcl.config_hash"] and r.data.tags["fbcl.code_version"]
+    names = sorted(r.data.tags["mlflow.runName"] for r in by_stage["single"])
+    assert names == ["single obstacles=t1", "single obstacles=t2"]
+    # the replay stage played the proposed stage's model, by its MLflow URI
+    proposed = by_stage["proposed"][0].info.run_id
+    assert by_stage["replay"][0].data.params["policy.path"] == f"runs:/{proposed}/model/final.pt"
+    # the report read every needed run and wrote its files, also on the parent run
+    table = tmp_path / "outputs" / "pipelines" / "smoke" / "table4.md"
+    assert table.is_file()
+    from mlflow import MlflowClient
+
+    listed = MlflowClient(tracking_uri=f"sqlite:///{store}").list_artifacts(parent.info.run_id, "report")
+    assert "report/table4.md" in {f.path for f in listed}
+
+    capsys.readouterr()
+    again = run(str(PIPELINES / "smoke.yaml"))
+    out = capsys.readouterr().out
+    assert again["run_id"] == first["run_id"]  # the same parent run
+    assert all(j["status"] == "cached" for jobs in again["stages"].values() for j in jobs)
+    assert out.count("skipped, finished run") == 6 and "started" not in out
+    assert len(_runs(store)) == len(runs)  # no job ran again

@@ -15,7 +15,6 @@ import importlib
 import logging
 import os
 import sys
-from collections.abc import Iterator
 from types import ModuleType
 from typing import NoReturn
 
@@ -92,8 +91,7 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     logging.getLogger("torchrl").setLevel(logging.WARNING)
     if sweep is None:
         sys.argv = [f"fbcl-{job}", *argv]
-        with _mode_compose_skipped(_mode_unset(argv)):
-            app()
+        app()
         return
     from fbcl.tracking.server import parallel_tracking
 
@@ -105,7 +103,6 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
 
 def _sweep_overrides(argv: list[str]) -> list[str] | None:
     """The overrides of a ``-m`` command line (as Hydra's own argument parser reads it), else None."""
-    import contextlib
     import io
 
     from hydra._internal.utils import get_args_parser
@@ -120,49 +117,6 @@ def _sweep_overrides(argv: list[str]) -> list[str] | None:
     if args.config_name or args.config_path or args.config_dir:  # not conf/config.yaml: each job checks itself
         return None
     return list(args.overrides)
-
-
-def _mode_unset(argv: list[str]) -> bool:
-    """Whether this plain (not ``-m``) command line leaves ``hydra.mode`` unset: conf/ never sets it
-    (tests/test_import_cost.py checks), so only the command line could, or another config."""
-    import io
-
-    from hydra._internal.utils import get_args_parser
-
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            args = get_args_parser().parse_args(argv)
-    except SystemExit:  # Hydra reports a bad command line itself
-        return False
-    if args.multirun or args.config_name or args.config_path or args.config_dir:
-        return False
-    for text in args.overrides:
-        key = text.lstrip("+~").split("=", 1)[0].split("@", 1)[0]
-        if key in ("hydra", "hydra.mode") or key.startswith(("hydra/", "hydra.mode.")):
-            return False
-    return True
-
-
-@contextlib.contextmanager
-def _mode_compose_skipped(skip: bool) -> Iterator[None]:
-    """Hydra composes the whole config once just to read ``hydra.mode`` before it composes it again
-    for the run (0.12 s of a command). When that is known to be unset, answer as Hydra would: None,
-    and Hydra runs the one job with ``hydra.mode=RUN``, as it does after composing."""
-    if not skip:
-        yield
-        return
-    from hydra._internal.hydra import Hydra
-
-    saved = Hydra.get_mode
-    Hydra.get_mode = _no_mode  # type: ignore[method-assign]
-    try:
-        yield
-    finally:
-        Hydra.get_mode = saved  # type: ignore[method-assign]
-
-
-def _no_mode(self: object, config_name: str | None, overrides: list[str]) -> None:
-    return None
 
 
 def main(argv: list[str] | None = None) -> None:

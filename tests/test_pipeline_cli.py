@@ -81,7 +81,8 @@ def test_a_joblib_stage_runs_its_jobs_in_parallel_through_one_local_server(tmp_p
     path.write_text(
         "name: par\nlauncher: joblib\n"
         "overrides: ['validation.envs=[v1]', validation.max_starts=1, torch_threads=1]\n"
-        "stages:\n  t: {command: train, overrides: [experiment=smoke, curriculum.max_rounds=1], sweep: {seed: [0, 1]}}\n"
+        "stages:\n"
+        "  t: {command: train, overrides: [experiment=smoke, curriculum.max_rounds=1], sweep: {seed: [0, 1]}}\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
     done = subprocess.run([FBCL, "pipeline", "run", str(path)], cwd=tmp_path, env=env, capture_output=True, text=True)

@@ -241,6 +241,7 @@ class PipelineRunner:
         self.composers: dict[str, Composer] = {}
         self.outputs: dict[str, dict[str, str]] = {}
         self.jobs: dict[str, list[Job]] = {}
+        self.planned: dict[tuple[str, int], DictConfig] = {}  # (stage, job) -> its config, as planned
         self.tracking_uri = ""
         self.experiment = "fbcl"
         self.client: Any = None
@@ -293,7 +294,8 @@ class PipelineRunner:
         for stage in self.spec.stages.values():
             resolved = resolve_stage(self.spec, stage, stand_ins)
             for job in self.expand(resolved):
-                self.check(resolved, job, self.runner_overrides(resolved, job, stand_ins, check_only=True))
+                cfg = self.check(resolved, job, self.runner_overrides(resolved, job, stand_ins, check_only=True))
+                self.planned[(stage.name, job.index)] = cfg
             self.jobs[stage.name] = self.expand(stage)  # as written: ${stages.X.outputs.K} until X has run
 
     # the store ----------------------------------------------------------------------------------
@@ -600,7 +602,7 @@ class PipelineRunner:
                 if waits:
                     job.status = "after " + ", ".join(waits)
                 elif stage.base in TRACKED:
-                    cfg = self.check(stage, job)
+                    cfg = self.planned[(stage.name, job.index)]
                     job.config_hash = hash_of(resolved_container(cfg))
                     job.status, job.run_id = self.find_done(stage.base, job.config_hash)
                 else:

@@ -15,7 +15,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fbcl"
 
 # Lowest first; a module may import its own layer and the layers below (docs/architecture.md).
 LAYERS: list[tuple[str, ...]] = [
-    ("fbcl.errors", "fbcl.config", "fbcl.progress", "fbcl.runtime", "fbcl.figures"),  # foundation
+    ("fbcl.errors", "fbcl.lazy", "fbcl.config", "fbcl.progress", "fbcl.runtime", "fbcl.figures"),  # foundation
     ("fbcl.layouts", "fbcl.curriculum", "fbcl.tracking"),  # pure logic and records: no physics, no torch
     ("fbcl.world",),  # PyBullet
     ("fbcl.envs",),  # TorchRL env over the world

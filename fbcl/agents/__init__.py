@@ -4,8 +4,9 @@ names below load on first use (``fbcl.agents.policy`` alone does not load the AP
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from fbcl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from fbcl.agents.apf import ApfPolicy
@@ -23,9 +24,4 @@ __all__ = ["ApfPolicy", "ConstantPolicy", "FrameStack", "Policy", "RandomPolicy"
 _HOME = {name: "fbcl.agents.policy" for name in __all__} | {"ApfPolicy": "fbcl.agents.apf"}
 
 
-def __getattr__(name: str) -> object:
-    if name not in _HOME:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_HOME[name]), name)
-    globals()[name] = value  # once: later lookups find it without this hook
-    return value
+__getattr__ = lazy_exports(__name__, _HOME, globals())

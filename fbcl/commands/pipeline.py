@@ -22,7 +22,12 @@ VERBS = {"run": "fbcl pipeline run FILE [--dry-run] [key=value ...]"}
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fbcl pipeline", description=SUMMARY)
     sub = parser.add_subparsers(dest="verb", required=True, metavar="run")
-    run_p = sub.add_parser("run", help=VERBS["run"], description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    run_p = sub.add_parser(
+        "run",
+        help=VERBS["run"],
+        description=(__doc__ or "").replace("``", ""),
+        formatter_class=argparse.RawTextHelpFormatter,
+    )
     run_p.add_argument("file", help="the pipeline file, e.g. pipelines/paper_table4.yaml")
     run_p.add_argument(
         "--dry-run", action="store_true", help="print the plan (jobs, overrides, cached) and run nothing"

@@ -7,8 +7,9 @@ Hydra, which only the schema needs.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from fbcl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from fbcl.config.schema import register_configs
@@ -16,9 +17,4 @@ if TYPE_CHECKING:
 __all__ = ["register_configs"]
 
 
-def __getattr__(name: str) -> object:
-    if name != "register_configs":
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module("fbcl.config.schema"), name)
-    globals()[name] = value  # once: later lookups find it without this hook
-    return value
+__getattr__ = lazy_exports(__name__, {"register_configs": "fbcl.config.schema"}, globals())

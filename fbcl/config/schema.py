@@ -59,12 +59,12 @@ def register_configs() -> None:
 
 def schema_defaults() -> dict[str, Any]:
     """The typed schema's defaults as a plain resolved container (what a config is hashed against)."""
-    return copy.deepcopy(_schema_defaults())  # a fresh copy: callers may change theirs
+    return copy.deepcopy(_schema_defaults(FbclConfig))  # a fresh copy: callers may change theirs
 
 
 @functools.cache
-def _schema_defaults() -> dict[str, Any]:
-    # once per process: the structured config takes 35 ms, and every tracked job hashes against it
-    out = OmegaConf.to_container(OmegaConf.structured(FbclConfig), resolve=True)
+def _schema_defaults(schema: type) -> dict[str, Any]:
+    # once per schema and process: the structured config takes 35 ms, and every tracked job hashes against it
+    out = OmegaConf.to_container(OmegaConf.structured(schema), resolve=True)
     assert isinstance(out, dict)
     return cast(dict[str, Any], out)  # omegaconf types keys as DictKeyType; a structured config's are str

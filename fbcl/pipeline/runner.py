@@ -519,7 +519,8 @@ class PipelineRunner:
                 job.status, job.run_id = self.find_done(resolved.base, job.config_hash)
             if job.status == "cached" and job.run_id is not None:
                 job.outputs = self.job_outputs(resolved.base, job.run_id)
-                show(f"[pipeline] {job.name}: skipped, finished run {job.run_id} (same config and code)")
+                same = "same config and code version" if self.spec.reuse == "code" else "same config"
+                show(f"[pipeline] {job.name}: skipped, finished run {job.run_id} ({same})")
                 continue
             todo.append((job, [*job.overrides, *extra]))
         self.jobs[stage.name] = jobs

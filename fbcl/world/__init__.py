@@ -6,8 +6,9 @@ The names below load on first use: importing a light submodule (``fbcl.world.rob
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from fbcl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from fbcl.world.arena import StepResult, World
@@ -23,9 +24,4 @@ _HOME = {  # name -> the module that defines it
 }
 
 
-def __getattr__(name: str) -> object:
-    if name not in _HOME:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_HOME[name]), name)
-    globals()[name] = value  # once: later lookups find it without this hook
-    return value
+__getattr__ = lazy_exports(__name__, _HOME, globals())

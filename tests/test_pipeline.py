@@ -264,3 +264,39 @@ def test_smoke_pipeline_runs_once_then_every_job_is_found_done(
     assert all(j["status"] == "cached" for jobs in again["stages"].values() for j in jobs)
     assert out.count("skipped, finished run") == 6 and "started" not in out
     assert len(_runs(store)) == len(runs)  # no job ran again
+
+
+def test_a_report_needs_stages_that_record_runs(tmp_path: Path) -> None:
+    path = write(
+        tmp_path,
+        "name: demo\nstages:\n  pics: {command: layouts gallery, overrides: [out=g/]}\n"
+        "  table: {command: report, needs: [pics], overrides: [report=table4]}\n",
+    )
+    with pytest.raises(PipelineError, match="stage 'table': needs: 'pics' runs fbcl layouts gallery, which records no"):
+        load_pipeline(path)
+
+
+def test_a_failed_job_fails_the_pipeline_and_the_finished_ones_stay_done(tmp_path: Path, store: Path) -> None:
+    from fbcl.commands.pipeline import run
+    from fbcl.pipeline import StageFailed
+
+    path = write(
+        tmp_path,
+        """
+        name: failing
+        overrides: ["validation.envs=[v1]", validation.max_starts=1, world.max_steps=50]
+        stages:
+          ok: {command: validate, overrides: [policy=apf]}
+          bad: {command: validate, overrides: [policy=checkpoint, policy.path=/no/such.pt]}
+        """,
+    )
+    with pytest.raises(StageFailed, match=r"stage 'bad': 1 of 1 job\(s\) failed; first: bad: .*no/such.pt"):
+        run(str(path))
+    runs = {r.data.tags.get("fbcl.stage", r.data.tags.get("fbcl.role")): r for r in _runs(store)}
+    assert runs["pipeline"].info.status == "FAILED" and "bad" in runs["pipeline"].data.tags["fbcl.error"]
+    assert runs["ok"].info.status == "FINISHED"
+    assert "bad" not in runs  # its check failed before it recorded a run
+    fixed = run(str(path), ["stages.bad.overrides=[policy=apf,seed=1]"])
+    assert [j["status"] for j in fixed["stages"]["ok"]] == ["cached"]
+    assert fixed["stages"]["ok"][0]["run_id"] == runs["ok"].info.run_id
+    assert [j["status"] for j in fixed["stages"]["bad"]] == ["ran"]

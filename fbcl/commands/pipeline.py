@@ -46,6 +46,7 @@ def run(file: str, overrides: list[str] | None = None, dry_run: bool = False) ->
 
 def main(argv: list[str]) -> None:
     from fbcl.errors import ConfigError
+    from fbcl.pipeline import StageFailed
 
     args = _parser().parse_args(argv)
     if not logging.getLogger().handlers:
@@ -53,6 +54,9 @@ def main(argv: list[str]) -> None:
     logging.getLogger("torchrl").setLevel(logging.WARNING)
     try:
         run(args.file, args.overrides, dry_run=args.dry_run)
-    except ConfigError as exc:
+    except ConfigError as exc:  # the file or an override: nothing ran
         sys.stderr.write(f"fbcl pipeline {args.verb}: error: {exc}\n")
         raise SystemExit(2) from None
+    except StageFailed as exc:  # a job failed; the finished ones stay done
+        sys.stderr.write(f"fbcl pipeline {args.verb}: {exc}\n")
+        raise SystemExit(1) from None

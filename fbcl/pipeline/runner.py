@@ -36,6 +36,7 @@ from fbcl.pipeline.spec import (
     TRACKED,
     PipelineError,
     PipelineSpec,
+    StageFailed,
     StageSpec,
     job_label,
     override_value,
@@ -388,6 +389,7 @@ class PipelineRunner:
         if found:  # the same pipeline (file and overrides) again: one parent run holds all its jobs
             self.parent_id = found[0].info.run_id
             self.client.update_run(self.parent_id, status="RUNNING")
+            self.client.set_tag(self.parent_id, "mlflow.note.content", f"pipeline {self.spec.name}: running again")
             show(f"[pipeline] {self.spec.name}: continuing in MLflow run {self.parent_id}")
         else:
             name = f"pipeline {self.spec.name}"
@@ -560,7 +562,7 @@ class PipelineRunner:
                     job.outputs = self.job_outputs(stage.base, job.run_id)
         if failed:
             first = failed[0]
-            raise PipelineError(
+            raise StageFailed(
                 f"{self.spec.path}: stage {stage.name!r}: {len(failed)} of {len(todo)} job(s) failed; "
                 f"first: {first.name}: {first.error} (run {first.run_id}); fix it and run the same command: "
                 f"finished jobs are not run again"

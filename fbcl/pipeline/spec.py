@@ -51,6 +51,10 @@ class PipelineError(ConfigError):
     """A pipeline file that cannot run as written; the message names the file, the stage and the key."""
 
 
+class StageFailed(RuntimeError):
+    """A job of a stage failed while running (not a problem of the file): fix it and run again."""
+
+
 @dataclass(frozen=True)
 class StageSpec:
     name: str
@@ -170,6 +174,16 @@ def _check(file: Path, cfg: DictConfig) -> PipelineSpec:
     for stage, body in stages_node.items():
         stages[str(stage)] = _stage(cfg, file, str(stage), body)
     order = _order(file, stages)
+    for spec in stages.values():
+        if spec.base == "report":
+            for need in spec.needs:
+                if stages[need].base not in TRACKED:
+                    raise _fail(
+                        file,
+                        spec.name,
+                        "needs",
+                        f"{need!r} runs fbcl {stages[need].command}, which records no MLflow run for a report to read",
+                    )
     for spec in stages.values():
         for ref_stage, ref_key in spec.output_refs:
             _check_output_ref(file, stages, spec, ref_stage, ref_key)

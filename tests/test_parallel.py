@@ -229,6 +229,7 @@ def test_joblib_over_sqlite_runs_a_server_for_the_sweep(tmp_path, caplog):
     assert "config/resolved.yaml" in {f.path for f in client.list_artifacts(run.info.run_id, "config")}
 
 
+@pytest.mark.slow  # a real server's start-up: 6-12 s on 2 cores
 def test_the_server_stops_when_the_body_is_interrupted(tmp_path):
     """A real server (about 6 s to start on 2 busy cores): Ctrl-C in the block still stops it."""
     db = tmp_path / "m.db"

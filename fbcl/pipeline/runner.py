@@ -234,6 +234,9 @@ def key_result(command: str, payload: Any) -> str:
 
 
 class PipelineRunner:
+    """One run of a pipeline: ``plan`` composes and checks every job, then ``run`` goes stage by
+    stage, skipping what MLflow says is done and launching the rest (or, dry, prints the plan)."""
+
     def __init__(self, spec: PipelineSpec, *, dry_run: bool = False, workdir: str | Path | None = None) -> None:
         self.spec = spec
         self.dry_run = dry_run
@@ -295,15 +298,13 @@ class PipelineRunner:
         for stage in self.spec.stages.values():
             resolved = resolve_stage(self.spec, stage, stand_ins)
             for job in self.expand(resolved):
-                cfg = self.check(resolved, job, self.runner_overrides(resolved, job, stand_ins, check_only=True))
+                cfg = self.check(resolved, job, self.runner_overrides(resolved, job, check_only=True))
                 self.planned[(stage.name, job.index)] = cfg
             self.jobs[stage.name] = self.expand(stage)  # as written: ${stages.X.outputs.K} until X has run
 
-    # the store ----------------------------------------------------------------------------------
+    # a job's extra overrides and the store ------------------------------------------------------
 
-    def runner_overrides(
-        self, stage: StageSpec, job: Job, outputs: Mapping[str, Mapping[str, str]], check_only: bool = False
-    ) -> list[str]:
+    def runner_overrides(self, stage: StageSpec, job: Job, check_only: bool = False) -> list[str]:
         """What the runner adds to a job: its parent, tags, name, resume, a report's inputs."""
         extra: list[str] = []
         if stage.command == "report":
@@ -337,7 +338,7 @@ class PipelineRunner:
         for an unfinished train, else ("new", None)."""
         from fbcl.tracking import find_finished_run, find_resumable_run
 
-        cfg = self.store_config_full()
+        cfg = self.store_cfg()
         version = self.code_version if self.spec.reuse == "code" else None
         done = find_finished_run(config_hash, command, cfg, code_version=version)
         if done is not None:
@@ -348,7 +349,7 @@ class PipelineRunner:
                 return "resume", unfinished
         return "new", None
 
-    def store_config_full(self) -> DictConfig:
+    def store_cfg(self) -> DictConfig:
         return OmegaConf.create({"logger": {"tracking_uri": self.tracking_uri, "experiment": self.experiment}})
 
     def job_outputs(self, command: str, run_id: str) -> dict[str, str]:
@@ -382,7 +383,7 @@ class PipelineRunner:
 
         self.client = client_for(self.tracking_uri)
         self.experiment_id = ensure_experiment(
-            self.client, self.experiment, artifact_location(self.tracking_uri, self.store_config_full())
+            self.client, self.experiment, artifact_location(self.tracking_uri, self.store_cfg())
         )
         tags = {TAG_ROLE: PIPELINE_ROLE, TAG_PIPELINE: self.spec.name, TAG_CONFIG_HASH: self.spec.spec_hash}
         found = search(self.client, self.experiment_id, tags, max_results=1)
@@ -474,7 +475,7 @@ class PipelineRunner:
         from fbcl.tracking.store import artifact_location
 
         sqlite_uri = self.tracking_uri
-        artifacts = artifact_location(sqlite_uri, self.store_config_full())
+        artifacts = artifact_location(sqlite_uri, self.store_cfg())
         assert artifacts is not None  # a SQLite store always has one (mlartifacts/ beside it)
         with local_server(sqlite_uri, artifacts, experiments=[self.experiment]) as server_uri:
             self.tracking_uri = server_uri
@@ -510,7 +511,7 @@ class PipelineRunner:
         jobs = self.expand(resolved)
         todo: list[tuple[Job, list[str]]] = []
         for job in jobs:
-            extra = self.runner_overrides(resolved, job, self.outputs)
+            extra = self.runner_overrides(resolved, job)
             if self.tracking_uri.startswith("http"):
                 extra.append("logger.tracking_uri=" + override_value(self.tracking_uri))
             cfg = self.check(resolved, job, extra)

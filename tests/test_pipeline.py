@@ -300,3 +300,28 @@ def test_a_failed_job_fails_the_pipeline_and_the_finished_ones_stay_done(tmp_pat
     assert [j["status"] for j in fixed["stages"]["ok"]] == ["cached"]
     assert fixed["stages"]["ok"][0]["run_id"] == runs["ok"].info.run_id
     assert [j["status"] for j in fixed["stages"]["bad"]] == ["ran"]
+
+
+TINY = 'overrides=[experiment=smoke,"validation.envs=[v1]",validation.max_starts=2,curriculum.max_rounds=1]'
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name, files",
+    [
+        ("paper_table4", ["table4.md", "table4.csv", "table4.png"]),
+        ("p_success_sweep", ["sweep.md", "sweep.csv"]),
+        ("robustness", ["robustness.md", "robustness.csv"]),
+        ("sensor_cone", ["sweep.md", "sweep.csv"]),
+    ],
+)
+def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, store: Path, name, files) -> None:
+    """The shipped files as they are, only their budgets cut (one seed, one round, one layout)."""
+    from fbcl.commands.pipeline import run
+
+    spec = load_pipeline(PIPELINES / f"{name}.yaml")
+    overrides = [TINY] + (["seeds=[0]"] if "seeds" in spec.config else [])
+    result = run(str(PIPELINES / f"{name}.yaml"), overrides)
+    assert all(j["status"] == "ran" for jobs in result["stages"].values() for j in jobs)
+    out = tmp_path / "outputs" / "pipelines" / name
+    assert sorted(p.name for p in out.iterdir() if p.is_file()) == sorted(files)

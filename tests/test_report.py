@@ -357,6 +357,12 @@ def _bad_cases(bad):
             r"report\.runs\.apf: 12345 is not a run id string .* quote it: apf:\['12345'\]",
         ),
         "twice": ("table4", {"apf": [apf, apf]}, [], rf"report\.runs\.apf: run '{apf}' is given twice"),
+        "in two stages": (
+            "table4",
+            {"apf": [apf], "single": [apf]},
+            [],
+            rf"report\.runs\.single: run '{apf}' is also given under 'apf'",
+        ),
         "unknown kind": (
             "table4",
             {"apf": [apf]},
@@ -392,6 +398,7 @@ CASES = [
     "empty by",
     "numeric id",
     "twice",
+    "in two stages",
     "unknown kind",
     "bad paper column",
     "out",

@@ -220,9 +220,9 @@ def test_sigterm_kills_run(make_cfg):
     ],
 )
 def test_exit_status(exc, status):
-    from fbcl.tracking.tracker import _exit_status
+    from fbcl.tracking.tracker import exit_status
 
-    assert _exit_status(exc)[0] == status
+    assert exit_status(exc)[0] == status
 
 
 def test_resume_reopens_unfinished_run(make_cfg):

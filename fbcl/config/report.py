@@ -113,6 +113,7 @@ def report_runs(runs: Any) -> dict[str, list[str]]:
             f"report.runs: no runs given (got {runs!r}); map each stage to its MLflow run ids, e.g. {example}"
         )
     out: dict[str, list[str]] = {}
+    stage_of: dict[str, str] = {}  # run id -> the stage that lists it: a run counts once in any report
     for stage, ids in runs.items():
         if isinstance(ids, str):
             ids = [ids]
@@ -130,6 +131,13 @@ def report_runs(runs: Any) -> dict[str, list[str]]:
         twice = sorted({i for i in clean if clean.count(i) > 1})
         if twice:
             raise ConfigError(f"report.runs.{stage}: run {twice[0]!r} is given twice; each run counts once")
+        for run_id in clean:
+            if run_id in stage_of:
+                raise ConfigError(
+                    f"report.runs.{stage}: run {run_id!r} is also given under {stage_of[run_id]!r}; "
+                    f"each run counts once"
+                )
+            stage_of[run_id] = str(stage)
         out[str(stage)] = clean
     if not any(out.values()):
         raise ConfigError(f"report.runs: every stage's list is empty ({out}); give run ids, e.g. {example}")

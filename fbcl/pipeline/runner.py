@@ -16,7 +16,6 @@ import copy
 import functools
 import importlib
 import logging
-import os
 import signal
 import threading
 import time
@@ -32,7 +31,6 @@ from fbcl.commands.common import format_table, show
 from fbcl.errors import ConfigError
 from fbcl.pipeline.spec import (
     OUTPUTS,
-    PARALLEL_LAUNCHERS,
     TRACKED,
     PipelineError,
     PipelineSpec,
@@ -49,7 +47,6 @@ log = logging.getLogger(__name__)
 TAG_PIPELINE = "fbcl.pipeline"  # the pipeline's name, on its parent run
 PIPELINE_ROLE = "pipeline"
 PIPELINES_DIR = Path("outputs") / "pipelines"  # under the working directory: job dirs and report files
-_SIGTERM_EXIT = 128 + int(signal.SIGTERM)
 
 
 @dataclass
@@ -260,6 +257,10 @@ class PipelineRunner:
             self.composers[stage.command] = Composer(stage.base, stage.verb)
         return self.composers[stage.command]
 
+    def launcher_of(self, stage: StageSpec) -> str:
+        """The stage's ``hydra/launcher``: its own override, the file's common one, else ``launcher:``."""
+        return _launcher_of([*self.spec.common_overrides, *stage.overrides], self.spec.launcher)
+
     def expand(self, stage: StageSpec) -> list[Job]:
         """The stage's jobs with the overrides the pipeline declares for each."""
         jobs = []
@@ -370,6 +371,7 @@ class PipelineRunner:
         from fbcl.tracking.store import (
             TAG_COMMAND,
             TAG_CONFIG_HASH,
+            TAG_DESCRIPTION,
             TAG_GIT_COMMIT,
             TAG_OUTPUT_DIR,
             TAG_ROLE,
@@ -390,7 +392,7 @@ class PipelineRunner:
         if found:  # the same pipeline (file and overrides) again: one parent run holds all its jobs
             self.parent_id = found[0].info.run_id
             self.client.update_run(self.parent_id, status="RUNNING")
-            self.client.set_tag(self.parent_id, "mlflow.note.content", f"pipeline {self.spec.name}: running again")
+            self.client.set_tag(self.parent_id, TAG_DESCRIPTION, f"pipeline {self.spec.name}: running again")
             show(f"[pipeline] {self.spec.name}: continuing in MLflow run {self.parent_id}")
         else:
             name = f"pipeline {self.spec.name}"
@@ -404,7 +406,7 @@ class PipelineRunner:
                     TAG_GIT_COMMIT: git_commit(),
                     TAG_CODE_VERSION: self.code_version or "unknown",
                     TAG_OUTPUT_DIR: str(self.out_dir),
-                    "mlflow.note.content": self.spec.description or f"fbcl pipeline {self.spec.path}",
+                    TAG_DESCRIPTION: self.spec.description or f"fbcl pipeline {self.spec.path}",
                 },
             )
             self.parent_id = run.info.run_id
@@ -416,7 +418,7 @@ class PipelineRunner:
     def end_parent(self, status: str, error: str | None = None) -> None:
         if self.client is None or self.parent_id is None:
             return
-        from fbcl.tracking.store import TAG_ERROR
+        from fbcl.tracking.store import TAG_DESCRIPTION, TAG_ERROR
 
         if error:
             self.client.set_tag(self.parent_id, TAG_ERROR, error[:5000])
@@ -427,7 +429,7 @@ class PipelineRunner:
                 counts[j.status] = counts.get(j.status, 0) + 1
             lines.append(f"{stage}: " + ", ".join(f"{n} {s}" for s, n in counts.items()))
         summary = f"pipeline {self.spec.name} {status.lower()}: " + "; ".join(lines)
-        self.client.set_tag(self.parent_id, "mlflow.note.content", summary[:5000])
+        self.client.set_tag(self.parent_id, TAG_DESCRIPTION, summary[:5000])
         self.client.set_terminated(self.parent_id, status)
 
     # running --------------------------------------------------------------------------------------
@@ -435,23 +437,24 @@ class PipelineRunner:
     def run(self) -> PipelineResult:
         start = time.monotonic()
         self.plan()
-        first = next(iter(self.spec.stages.values()))
-        base = self.check(first, self.expand(resolve_stage(self.spec, first, placeholder_outputs(self.spec)))[0])
-        self.open_store(base)
+        first = next(iter(self.spec.stages))
+        self.open_store(self.planned[(first, 0)])  # every job names the same store: the first one's
         from fbcl.tracking import code_version
 
         self.code_version = code_version()
         if self.dry_run:
             self.show_plan()
             return PipelineResult(self.spec.name, None, self.jobs, time.monotonic() - start, str(self.out_dir), True)
-        launchers = {_launcher_of(s.overrides, self.spec.launcher) for s in self.spec.stages.values()}
+        launchers = {self.launcher_of(s) for s in self.spec.stages.values()}
         with self.single_writer(launchers), self.sigterm_as_exit():
             self.start_parent()
             try:
                 for stage in self.spec.stages.values():
                     self.run_stage(stage)
             except BaseException as exc:
-                status = "KILLED" if _killed(exc) else "FAILED"
+                from fbcl.tracking.tracker import exit_status
+
+                status, _ = exit_status(exc)  # KILLED for Ctrl-C or `kill`, as for a job's run
                 self.end_parent(status, None if status == "KILLED" else f"{type(exc).__name__}: {exc}")
                 raise
             self.log_report_files()
@@ -462,14 +465,18 @@ class PipelineRunner:
 
     @contextmanager
     def single_writer(self, launchers: set[str]) -> Iterator[None]:
-        """A local `mlflow server` over a SQLite store while parallel jobs write into it."""
-        parallel = sorted(launchers & set(PARALLEL_LAUNCHERS))
-        if not parallel:
-            yield
-            return
-        from fbcl.tracking.server import ENV_SERVED, local_server, needs_single_writer
+        """A local `mlflow server` over a SQLite store while parallel jobs of this machine write into
+        it (fbcl.tracking.server.serve_store, as for a ``-m`` sweep)."""
+        from fbcl.tracking.server import REMOTE_LAUNCHERS, launcher_name, needs_single_writer, serve_store
 
-        if not needs_single_writer(parallel[0], self.tracking_uri):
+        names = {launcher_name(name) for name in launchers}
+        local = sorted(n for n in names - REMOTE_LAUNCHERS if needs_single_writer(n, self.tracking_uri))
+        if names & REMOTE_LAUNCHERS and needs_single_writer(min(names & REMOTE_LAUNCHERS), self.tracking_uri):
+            log.warning(
+                "a launcher of this pipeline may run jobs on other machines, which cannot reach a local MLflow "
+                "server: run a shared server and give its URI (logger.tracking_uri=http://HOST:PORT in overrides)"
+            )
+        if not local:
             yield
             return
         from fbcl.tracking.store import artifact_location
@@ -477,18 +484,12 @@ class PipelineRunner:
         sqlite_uri = self.tracking_uri
         artifacts = artifact_location(sqlite_uri, self.store_cfg())
         assert artifacts is not None  # a SQLite store always has one (mlartifacts/ beside it)
-        with local_server(sqlite_uri, artifacts, experiments=[self.experiment]) as server_uri:
-            self.tracking_uri = server_uri
-            previous = os.environ.get(ENV_SERVED)
-            os.environ[ENV_SERVED] = f"{server_uri} {sqlite_uri}"  # jobs name the store, not the server, when they end
+        with serve_store(sqlite_uri, artifacts, self.experiment) as server_uri:
+            self.tracking_uri = server_uri or sqlite_uri
             try:
                 yield
             finally:
                 self.tracking_uri = sqlite_uri
-                if previous is None:
-                    os.environ.pop(ENV_SERVED, None)
-                else:
-                    os.environ[ENV_SERVED] = previous
 
     @contextmanager
     def sigterm_as_exit(self) -> Iterator[None]:
@@ -497,10 +498,9 @@ class PipelineRunner:
             yield
             return
 
-        def raise_exit(signum: int, frame: Any) -> None:
-            raise SystemExit(128 + signum)
+        from fbcl.tracking.tracker import raise_on_sigterm  # as a tracked job's own `kill` handling
 
-        previous = signal.signal(signal.SIGTERM, raise_exit)
+        previous = signal.signal(signal.SIGTERM, raise_on_sigterm)
         try:
             yield
         finally:
@@ -536,7 +536,7 @@ class PipelineRunner:
         from hydra.core.utils import JobStatus
 
         stage_dir = self.out_dir / stage.name
-        launcher = _launcher_of(stage.overrides, self.spec.launcher)
+        launcher = self.launcher_of(stage)
         hydra_overrides = [o for o in [*self.spec.common_overrides, *stage.overrides] if _is_hydra(o)]
         if not any(o.startswith("hydra/launcher=") for o in hydra_overrides):
             hydra_overrides.append(f"hydra/launcher={launcher}")
@@ -595,7 +595,7 @@ class PipelineRunner:
 
         for stage in self.spec.stages.values():
             jobs = self.jobs[stage.name]
-            launcher = _launcher_of(stage.overrides, self.spec.launcher)
+            launcher = self.launcher_of(stage)
             needs = f", needs {', '.join(stage.needs)}" if stage.needs else ""
             show(f"\nstage {stage.name}: fbcl {stage.command}, {len(jobs)} job(s), {launcher} launcher{needs}")
             waits = sorted(
@@ -614,10 +614,6 @@ class PipelineRunner:
                 what = job.status + (f" {job.run_id}" if job.run_id else "")
                 rows.append((job.label or "-", " ".join(job.overrides) or "-", what))
             show(format_table(rows, ["job", "overrides", "status"]))
-
-
-def _killed(exc: BaseException) -> bool:
-    return isinstance(exc, KeyboardInterrupt) or (isinstance(exc, SystemExit) and exc.code == _SIGTERM_EXIT)
 
 
 def run_pipeline(spec: PipelineSpec, *, dry_run: bool = False) -> PipelineResult:

@@ -39,7 +39,6 @@ OUTPUTS: dict[str, tuple[str, ...]] = {
     "bench": (),
 }
 TRACKED = frozenset(name for name, keys in OUTPUTS.items() if "run_id" in keys)
-PARALLEL_LAUNCHERS = ("joblib", "ray", "submitit")  # run jobs in other processes at once
 STAGE_KEYS = ("command", "overrides", "sweep", "needs", "description")
 TOP_KEYS_RESERVED = ("name", "description", "stages", "launcher", "reuse", "overrides")
 REUSE = ("code", "config")  # a FINISHED run counts if it has the same config hash and code version, or config only

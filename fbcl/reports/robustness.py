@@ -15,12 +15,11 @@ from typing import Any
 
 from fbcl.config.report import ReportConfig
 from fbcl.reports.runs import OUTCOMES, RunRecord, group_runs, report_layouts
-from fbcl.reports.tables import Report, SpreadCell, SuccessCell, csv_text, markdown_table, short_id
+from fbcl.reports.tables import MEAN, Report, SpreadCell, csv_text, markdown_table, short_id, success_cells
 
 log = logging.getLogger(__name__)
 
 COMMANDS = ("validate",)
-MEAN = "mean"
 
 
 def policy_of(record: RunRecord) -> str:
@@ -32,25 +31,6 @@ def policy_of(record: RunRecord) -> str:
 
 def _level(by: Sequence[str], key: Sequence[str]) -> str:
     return ", ".join(f"{k}={v}" for k, v in zip(by, key))
-
-
-def success_cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str, SuccessCell]:
-    """Layout (and MEAN) -> success over ``runs``."""
-    counts = {r.run_id: {name: r.count(name) for name in layouts} for r in runs}
-    cells = {
-        name: SuccessCell.of(
-            [100.0 * r.rate(name) for r in runs],
-            [counts[r.run_id][name][0] for r in runs],
-            [counts[r.run_id][name][1] for r in runs],
-        )
-        for name in layouts
-    }
-    cells[MEAN] = SuccessCell.of(
-        [100.0 * sum(r.rate(name) for name in layouts) / len(layouts) for r in runs],
-        [sum(counts[r.run_id][n][0] for n in layouts) for r in runs],
-        [sum(counts[r.run_id][n][1] for n in layouts) for r in runs],
-    )
-    return cells
 
 
 def failure_cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str, dict[str, SpreadCell]]:

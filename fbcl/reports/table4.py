@@ -18,10 +18,9 @@ from fbcl.config.report import ColumnConfig, ReportConfig
 from fbcl.errors import ConfigError
 from fbcl.reports.paper import PAPER_TABLE4, PAPER_TABLE4_MISPRINTS, PaperCell
 from fbcl.reports.runs import RunRecord, report_layouts
-from fbcl.reports.tables import DASH, Report, SuccessCell, csv_text, markdown_table, short_id
+from fbcl.reports.tables import DASH, MEAN, Report, SuccessCell, csv_text, markdown_table, short_id, success_cells
 
 COMMANDS = ("train", "validate")  # the runs a column may hold: a trained network's or a policy's pass
-MEAN = "mean"  # the last row's label
 
 
 def check_columns(columns: Sequence[ColumnConfig]) -> None:
@@ -60,24 +59,6 @@ def column_runs(columns: Sequence[ColumnConfig], records: Sequence[RunRecord]) -
     return out
 
 
-def _cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str, SuccessCell]:
-    """Layout (and MEAN) -> the column's cell over ``runs``."""
-    cells: dict[str, SuccessCell] = {}
-    per_run = {r.run_id: {name: r.count(name) for name in layouts} for r in runs}
-    for name in layouts:
-        cells[name] = SuccessCell.of(
-            [100.0 * r.rate(name) for r in runs],
-            [per_run[r.run_id][name][0] for r in runs],
-            [per_run[r.run_id][name][1] for r in runs],
-        )
-    cells[MEAN] = SuccessCell.of(
-        [100.0 * sum(r.rate(name) for name in layouts) / len(layouts) for r in runs],
-        [sum(per_run[r.run_id][name][0] for name in layouts) for r in runs],
-        [sum(per_run[r.run_id][name][1] for name in layouts) for r in runs],
-    )
-    return cells
-
-
 def paper_cells(column: str, layouts: Sequence[str]) -> dict[str, PaperCell | None]:
     """The paper's cells of ``column`` for ``layouts`` (None where the paper has no such layout),
     and their mean (the printed percentages averaged, the counts summed; not printed in the paper)."""
@@ -110,7 +91,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
     check_columns(rc.columns)
     layouts = report_layouts(rc.layouts, records)
     by_column = column_runs(rc.columns, records)
-    cells = {label: _cells(runs, layouts) for label, runs in by_column.items() if runs}
+    cells = {label: success_cells(runs, layouts) for label, runs in by_column.items() if runs}
     rows = [*layouts, MEAN]
     labels = [c.label for c in rc.columns]
 

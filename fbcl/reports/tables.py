@@ -15,7 +15,10 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from fbcl.reports.runs import RunRecord
 
 log = logging.getLogger(__name__)
 
@@ -151,3 +154,25 @@ class Report:
         for name, fig in self.figures.items():
             written.append(save_figure(fig, out_dir / name, dpi=120))
         return written
+
+
+MEAN = "mean"  # the label of the mean row
+
+
+def success_cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str, SuccessCell]:
+    """Layout (and MEAN) -> success over ``runs``."""
+    counts = {r.run_id: {name: r.count(name) for name in layouts} for r in runs}
+    cells = {
+        name: SuccessCell.of(
+            [100.0 * r.rate(name) for r in runs],
+            [counts[r.run_id][name][0] for r in runs],
+            [counts[r.run_id][name][1] for r in runs],
+        )
+        for name in layouts
+    }
+    cells[MEAN] = SuccessCell.of(
+        [100.0 * sum(r.rate(name) for name in layouts) / len(layouts) for r in runs],
+        [sum(counts[r.run_id][n][0] for n in layouts) for r in runs],
+        [sum(counts[r.run_id][n][1] for n in layouts) for r in runs],
+    )
+    return cells

@@ -151,7 +151,8 @@ def _die_with_parent() -> Callable[[], None] | None:
 
 def _healthy(url: str) -> bool:
     try:
-        with urllib.request.urlopen(url + "/health", timeout=2) as response:
+        # never through $http_proxy: the server is on this machine's loopback
+        with urllib.request.build_opener(urllib.request.ProxyHandler({})).open(url + "/health", timeout=2) as response:
             return bool(response.status == 200)
     except (urllib.error.URLError, OSError):
         return False
@@ -465,20 +466,36 @@ def parallel_tracking(overrides: Sequence[str]) -> Iterator[list[str]]:
         )
         yield argv
         return
-    with contextlib.ExitStack() as stack:
-        try:
-            url = stack.enter_context(local_server(plan.store_uri, plan.artifacts, experiments=[plan.experiment]))
-        except RuntimeError as exc:  # e.g. mlflow-skinny has no server: the store exists, so jobs can share it
-            log.warning("no MLflow server (%s): the jobs write to %s directly", exc, plan.store_uri)
+    with serve_store(plan.store_uri, plan.artifacts, plan.experiment) as url:
+        if url is None:
             yield argv
             return
         log.info(
             "hydra/launcher=%s runs jobs in parallel: they write to %s through %s", plan.launcher, plan.store_uri, url
         )
-        # MLflow prints each run's URL on this server, which stops with the sweep: the store's line instead
-        served = {ENV_SERVED: f"{url} {plan.store_uri}", "MLFLOW_SUPPRESS_PRINTING_URL_TO_STDOUT": "true"}
+        yield _with_tracking_uri(argv, words, url)
+
+
+@contextlib.contextmanager
+def serve_store(store_uri: str, artifacts: str | Path, experiment: str) -> Iterator[str | None]:
+    """For parallel jobs of this machine: :func:`local_server` over the SQLite ``store_uri`` as their
+    one writer, with the environment their runs read (:data:`ENV_SERVED`), for the block. Yields the
+    server's URI, or None when no server could start; the store and ``experiment`` exist by then,
+    so the jobs can write to it directly. The sweep's CLI and the pipeline runner both use this."""
+    with contextlib.ExitStack() as stack:
+        try:
+            url = stack.enter_context(local_server(store_uri, artifacts, experiments=[experiment]))
+        except RuntimeError as exc:  # e.g. mlflow-skinny has no server: the store exists, so jobs can share it
+            log.warning("no MLflow server (%s): the jobs write to %s directly", exc, store_uri)
+            yield None
+            return
+        # MLflow prints each run's URL on this server, which stops with the jobs: the store's line instead
+        served = {ENV_SERVED: f"{url} {store_uri}", "MLFLOW_SUPPRESS_PRINTING_URL_TO_STDOUT": "true"}
+        # the jobs' MLflow clients (requests) would send a loopback URL to $http_proxy too
+        loopback = f"{os.environ.get('no_proxy') or os.environ.get('NO_PROXY') or ''},{HOST},localhost".lstrip(",")
+        served.update({"no_proxy": loopback, "NO_PROXY": loopback})
         try:
             with _environ(served):
-                yield _with_tracking_uri(argv, words, url)
+                yield url
         finally:
-            log.info("the sweep's runs: %s", ui_command(plan.store_uri))
+            log.info("the runs: %s", ui_command(store_uri))

@@ -277,7 +277,7 @@ def default_run_name(
     return " ".join(parts)[:_MAX_RUN_NAME]
 
 
-def _exit_status(exc: BaseException | None) -> tuple[str, str | None]:
+def exit_status(exc: BaseException | None) -> tuple[str, str | None]:
     if exc is None:
         return "FINISHED", None
     if isinstance(exc, KeyboardInterrupt):
@@ -291,7 +291,7 @@ def _exit_status(exc: BaseException | None) -> tuple[str, str | None]:
     return "FAILED", f"{type(exc).__name__}: {exc}"
 
 
-def _raise_on_sigterm(signum: int, frame: Any) -> None:
+def raise_on_sigterm(signum: int, frame: Any) -> None:
     # unwinds through the `with` block so the run ends KILLED and nothing logged is lost
     raise SystemExit(128 + signum)
 
@@ -361,7 +361,7 @@ class Tracker:
         return self.start()
 
     def __exit__(self, exc_type: Any, exc: BaseException | None, tb: Any) -> Literal[False]:
-        status, error = _exit_status(exc)
+        status, error = exit_status(exc)
         try:
             self.end(status, error=error)
         except Exception:
@@ -439,7 +439,7 @@ class Tracker:
                     client.log_artifacts(self.run_id, str(hydra_dir), HYDRA_ARTIFACTS)
             self._install_sigterm()
         except BaseException as exc:
-            self.end(*_exit_status(exc))
+            self.end(*exit_status(exc))
             raise
         log.info(
             "MLflow run %r (%s) %s in experiment %r at %s",
@@ -621,7 +621,7 @@ class Tracker:
         previous = signal.getsignal(signal.SIGTERM)
         if previous not in (signal.SIG_DFL, None):
             return  # someone (a launcher, an outer Tracker) already handles it
-        signal.signal(signal.SIGTERM, _raise_on_sigterm)
+        signal.signal(signal.SIGTERM, raise_on_sigterm)
         self._prev_sigterm, self._sigterm_installed = previous, True
 
     def _restore_sigterm(self) -> None:

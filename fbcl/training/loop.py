@@ -312,9 +312,12 @@ class CurriculumTrainer:
         self.publish.figures(self.history, self.controller.validation_order(), result)
         model_uri = None
         if self.tracker.enabled and self.tracker.settings.log_model:
-            model_uri = self.publish.model(policy.q_network, self._observation_example(policy), step=last_round)
+            try:  # an extra view of final.pt: its failure must not fail a run whose training is done
+                model_uri = self.publish.model(policy.q_network, self._observation_example(policy), step=last_round)
+            except Exception as exc:
+                log.warning("the final network was not logged as an MLflow model (model/final.pt was): %s", exc)
         wall = self._wall(start)
-        made = sum(1 for d in self.controller.decisions if d.to_record().get("action") == "new_env")
+        made = sum(1 for d in self.controller.decisions if d.action == "new_env")
         # the run's totals, so a report reads them as metrics (wall: training + validation, resumed parts summed)
         self.tracker.log_metrics(
             {

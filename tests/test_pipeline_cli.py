@@ -8,7 +8,6 @@ import signal
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -53,10 +52,11 @@ def test_killed_mid_way_and_run_again_redoes_no_finished_job(tmp_path: Path) -> 
     env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
     db = tmp_path / "outputs" / "mlflow.db"
     proc = subprocess.Popen([FBCL, "pipeline", "run", SMOKE], cwd=tmp_path, env=env, stdout=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 300
-    try:  # kill it once the apf job and the first single job have finished
-        while len(_finished(db)) < 2 and proc.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.5)
+    assert proc.stdout is not None
+    try:  # kill it as the second single job starts: apf and the first single job have finished by then
+        for line in proc.stdout:  # its own progress lines, so the kill lands inside a job however loaded the machine
+            if line.startswith("[pipeline] single obstacles=t2: started"):
+                break
     finally:
         proc.send_signal(signal.SIGTERM)
         out, _ = proc.communicate(timeout=120)

@@ -2,6 +2,7 @@
 
     python benchmarks/command_cost.py                  # all commands, 5 timed runs each
     python benchmarks/command_cost.py --repeats 3 --commands help,validate
+    python benchmarks/command_cost.py --repeats 2 --jobs 4 --commands pipeline-validate,pipeline-train
 
 Each command runs as a subprocess exactly as the console script runs it (``sys.exit(main())``
 from ``fbcl.cli``), from a fresh directory, with ``logger.tracking_uri=sqlite:///<tmp>/m.db``.
@@ -18,6 +19,12 @@ and how long the big libraries take to import (``import_<group>_s``, with what e
   inside it, ``drawing_s``). ``wall_s - episodes_s`` is the strictest reading of the fixed cost.
 - ``train``: ``fbcl train experiment=smoke``; the fixed cost is the start-up until the first
   round, i.e. until ``fbcl.training.collect.train_round`` is first called.
+- ``pipeline-validate``, ``pipeline-train``: the same validate and train jobs as one stage of
+  ``fbcl pipeline run``, ``--jobs`` of them (a sweep over seeds) through the basic launcher, which
+  runs them in the pipeline's own process, so torch and MLflow are imported once. A job's fixed
+  cost is measured from the end of the job before it (``run_job``'s return), so the first job,
+  which pays the imports, is left out: for train until the job's first round, for validate its
+  whole span less its episodes and drawing. Each timed run sweeps new seeds, so no job is found done.
 
 ``fixed_s`` is ``wall_s - work_s``; ``exit_s`` the interpreter's shutdown after the last exit
 handler. The store is created by one untimed run of each command first (``first_run_s``: MLflow
@@ -119,6 +126,19 @@ COMMANDS: dict[str, dict[str, Any]] = {
         "watch": {"fbcl.training.collect": ["train_round"]},
     },
 }
+# The pipeline forms: one stage of the command's job above, fanned out over seeds.
+PIPELINES: dict[str, dict[str, Any]] = {
+    "pipeline-validate": {
+        "command": "validate",
+        "overrides": COMMANDS["validate"]["args"][1:],
+        "watch": {**COMMANDS["validate"]["watch"], "fbcl.pipeline.runner": ["run_job"]},
+    },
+    "pipeline-train": {
+        "command": "train",
+        "overrides": COMMANDS["train"]["args"][1:],
+        "watch": {**COMMANDS["train"]["watch"], "fbcl.pipeline.runner": ["run_job"]},
+    },
+}
 
 
 def _union(intervals: list[list[float]], within: tuple[float, float] | None = None) -> float:
@@ -182,6 +202,45 @@ def run_once(name: str, workdir: Path, store: str) -> dict[str, float]:
     return row
 
 
+def pipeline_once(name: str, workdir: Path, store: str, jobs: int, first_seed: int) -> list[dict[str, float]]:
+    """One ``fbcl pipeline run`` of ``jobs`` jobs (seeds from ``first_seed``); a row per job after the first."""
+    spec = PIPELINES[name]
+    seeds = list(range(first_seed, first_seed + jobs))
+    quoted = ", ".join(json.dumps(o) for o in spec["overrides"])
+    pipeline = workdir / f"cost-{first_seed}.yaml"
+    pipeline.write_text(
+        f"name: cost_{first_seed}\nlauncher: basic\noverrides: [{json.dumps(f'logger.tracking_uri={store}')}]\n"
+        f"stages:\n  jobs:\n    command: {spec['command']}\n    overrides: [{quoted}]\n    sweep: {{seed: {seeds}}}\n"
+    )
+    events_file = workdir / f"events-{name}-{first_seed}.json"
+    env = {
+        **os.environ,
+        "FBCL_COST_EVENTS": str(events_file),
+        "FBCL_COST_WATCH": json.dumps(spec["watch"]),
+        "FBCL_COST_GROUPS": json.dumps(GROUPS),
+    }
+    env.pop("MLFLOW_TRACKING_URI", None)
+    args = ["pipeline", "run", str(pipeline)]
+    proc = subprocess.run(
+        [sys.executable, "-c", LAUNCHER, *args], cwd=workdir, env=env, capture_output=True, text=True, timeout=900
+    )
+    if proc.returncode != 0:
+        raise RuntimeError(f"fbcl {' '.join(args)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
+    calls = json.loads(events_file.read_text())["calls"]
+    spans = sorted(calls["fbcl.pipeline.runner.run_job"])
+    rows = []
+    for (_, before_end), (t0, t1) in zip(spans, spans[1:]):
+        if spec["command"] == "train":
+            first = min(a for a, _ in calls["fbcl.training.collect.train_round"] if t0 <= a <= t1)
+            rows.append({"fixed_s": first - before_end, "job_s": t1 - before_end})
+        else:
+            episodes = _union(calls["fbcl.evaluation.runner.evaluate_suite"], (t0, t1))
+            drawing = _union(calls["fbcl.evaluation.figures.write_figures"], (t0, t1))
+            job = t1 - before_end
+            rows.append({"fixed_s": job - episodes - drawing, "job_s": job, "work_s": episodes + drawing})
+    return rows
+
+
 def summarize(rows: list[dict[str, float]]) -> dict[str, Any]:
     out: dict[str, Any] = {"runs": len(rows)}
     for key in sorted({k for r in rows for k in r}, key=lambda k: (k != "wall_s", k != "fixed_s", k)):
@@ -193,18 +252,29 @@ def summarize(rows: list[dict[str, float]]) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=5, help="timed runs per command (default 5)")
-    parser.add_argument("--commands", default=",".join(COMMANDS), help=f"comma-separated, of {list(COMMANDS)}")
+    every = [*COMMANDS, *PIPELINES]
+    parser.add_argument("--commands", default=",".join(every), help=f"comma-separated, of {every}")
+    parser.add_argument("--jobs", type=int, default=4, help="jobs per pipeline run (the first is not timed)")
     args = parser.parse_args(argv)
     names = [n for n in args.commands.split(",") if n]
-    unknown = sorted(set(names) - set(COMMANDS))
+    unknown = sorted(set(names) - set(every))
     if unknown:
-        parser.error(f"unknown commands {unknown}; choose from {list(COMMANDS)}")
+        parser.error(f"unknown commands {unknown}; choose from {every}")
+    if args.jobs < 2:
+        parser.error("--jobs: a pipeline's first job pays the imports and is not timed; give 2 or more")
     result: dict[str, Any] = {"load_average_before": os.getloadavg(), "cores": os.cpu_count(), "commands": {}}
     with tempfile.TemporaryDirectory(prefix="fbcl-cost-") as tmp:
         for name in names:
             workdir = Path(tmp) / name
             workdir.mkdir()
             store = f"sqlite:///{workdir}/m.db"
+            if name in PIPELINES:
+                pipeline_once(name, workdir, store, 2, 0)  # creates the store; not part of the figures
+                rows = []
+                for r in range(args.repeats):
+                    rows += pipeline_once(name, workdir, store, args.jobs, 1000 * (r + 1))
+                result["commands"][name] = {"jobs_per_run": args.jobs, **summarize(rows)}
+                continue
             first = run_once(name, workdir, store)  # creates the store; not part of the figures
             rows = [run_once(name, workdir, store) for _ in range(args.repeats)]
             result["commands"][name] = {

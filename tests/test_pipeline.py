@@ -266,6 +266,20 @@ def test_smoke_pipeline_runs_once_then_every_job_is_found_done(
     assert len(_runs(store)) == len(runs)  # no job ran again
 
 
+def test_a_job_whose_config_changed_since_the_plan_is_refused_before_it_records(store: Path) -> None:
+    """Hydra composes each job again from conf/ when it launches; a file edited in between gives a
+    config the plan did not hash (nor looked up in the cache), and the job is refused."""
+    from fbcl.config.loader import load_config
+    from fbcl.pipeline.runner import run_job
+    from fbcl.tracking.params import hash_of, resolved_container
+
+    cfg = load_config(["policy=apf", "logger.stage=apf", "logger.job=j0"])
+    planned = hash_of(resolved_container(load_config(["policy=apf", "seed=1"])))  # what the plan composed
+    with pytest.raises(PipelineError, match=rf"apf j0: its config changed since the pipeline was planned .*{planned}"):
+        run_job("validate", None, {"apf j0": planned}, cfg)
+    assert not store.exists()  # refused before the command opened its store
+
+
 def test_a_report_needs_stages_that_record_runs(tmp_path: Path) -> None:
     path = write(
         tmp_path,
@@ -302,7 +316,18 @@ def test_a_failed_job_fails_the_pipeline_and_the_finished_ones_stay_done(tmp_pat
     assert [j["status"] for j in fixed["stages"]["bad"]] == ["ran"]
 
 
-TINY = 'overrides=[experiment=smoke,"validation.envs=[v1]",validation.max_starts=2,curriculum.max_rounds=1]'
+def _tiny() -> str:
+    """The pipeline file's common overrides that cut every job to a tiny budget: the smoke preset as
+    plain keys (a stage's own ``experiment=`` would replace ``experiment=smoke``), one layout, two
+    starts, one round."""
+    from omegaconf import OmegaConf
+
+    from fbcl.tracking import flatten
+
+    smoke = flatten(OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "experiment" / "smoke.yaml")))
+    keys = [f"{k}={v}".replace("'", "") for k, v in smoke.items()]
+    keys += ["validation.envs=[v1]", "validation.max_starts=2", "curriculum.max_rounds=1"]
+    return "overrides=[" + ",".join(f'"{k}"' for k in keys) + "]"
 
 
 @pytest.mark.slow
@@ -310,9 +335,9 @@ TINY = 'overrides=[experiment=smoke,"validation.envs=[v1]",validation.max_starts
     "name, files",
     [
         ("paper_table4", ["table4.md", "table4.csv", "table4.png"]),
-        ("p_success_sweep", ["sweep.md", "sweep.csv"]),
+        ("p_success_sweep", ["sweep.md", "sweep.csv", "sweep_failures.csv"]),
         ("robustness", ["robustness.md", "robustness.csv"]),
-        ("sensor_cone", ["sweep.md", "sweep.csv"]),
+        ("blind_arc", ["sweep.md", "sweep.csv", "sweep_failures.csv"]),
     ],
 )
 def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, store: Path, name, files) -> None:
@@ -320,7 +345,7 @@ def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, 
     from fbcl.commands.pipeline import run
 
     spec = load_pipeline(PIPELINES / f"{name}.yaml")
-    overrides = [TINY] + (["seeds=[0]"] if "seeds" in spec.config else [])
+    overrides = [_tiny()] + (["seeds=[0]"] if "seeds" in spec.config else [])
     result = run(str(PIPELINES / f"{name}.yaml"), overrides)
     assert all(j["status"] == "ran" for jobs in result["stages"].values() for j in jobs)
     out = tmp_path / "outputs" / "pipelines" / name

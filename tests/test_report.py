@@ -62,6 +62,7 @@ def synthetic_run(
     metrics: dict[str, float],
     *,
     decisions: list[dict] | None = None,
+    final_pass: dict | None = None,
     step: int = 0,
     fail: bool = False,
 ) -> str:
@@ -75,6 +76,8 @@ def synthetic_run(
             if decisions is not None:
                 text = "".join(json.dumps(d) + "\n" for d in decisions)
                 tracker.log_text(text, "curriculum/decisions.jsonl")
+            if final_pass is not None:
+                tracker.log_dict(final_pass, "validation/final.json")
             if fail:
                 raise RuntimeError("interrupted on purpose")
     except RuntimeError:
@@ -246,6 +249,76 @@ def test_sweep_groups_train_runs_by_a_param(tmp_path):
         {"curriculum.p_success": "0.9"},
         {"curriculum.p_success": "0.99"},
     ]
+
+
+def _final_pass(**envs: tuple[int, int, int, dict[str, int]]) -> dict:
+    """A final pass JSON as fbcl train logs it: per layout (collisions, immobile, timeouts, hits) of 4 starts."""
+    out = []
+    for name, (collision, immobile, timeout, hit) in envs.items():
+        counts = {"collision": collision, "immobile": immobile, "timeout": timeout}
+        success = 4 - sum(counts.values())
+        kinds = {"circle": 0, "rectangle_edge": 0, "rectangle_corner": 0, "wall": 0, **hit}
+        out.append({"name": name, "episodes": 4, "success": success, **counts, "collisions": {"hit": kinds}})
+    return {"policy": "dqn", "envs": out}
+
+
+def test_sweep_by_stage_keeps_the_pipelines_order_and_tables_the_failures(tmp_path):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    new_env = [{"action": "new_env", "round": 1}]
+    passes = {
+        ("one_ray", 0): _final_pass(V1=(0, 0, 0, {}), V2=(2, 1, 0, {"rectangle_corner": 2})),
+        ("one_ray", 1): _final_pass(V1=(0, 0, 0, {}), V2=(1, 0, 0, {"circle": 1})),
+        ("cone", 0): _final_pass(V1=(0, 0, 1, {}), V2=(0, 0, 0, {})),
+    }
+    runs: dict[str, list[str]] = {"one_ray": [], "cone": []}
+    for (stage, seed), final in passes.items():
+        rates = {e["name"]: e["success"] / 4 for e in final["envs"]}
+        cone = ["robot.sensor_rays=3", "robot.sensor_aperture=0.77"] if stage == "cone" else []
+        runs[stage].append(
+            synthetic_run(
+                uri,
+                "train",
+                ["validation.envs=[v1,v2]", f"seed={seed}", *cone],
+                train_metrics(rates),
+                decisions=new_env,
+                final_pass=final,
+            )
+        )
+    out_dir = tmp_path / "sweep"
+    result = report.run(_report_cfg(uri, "sweep", runs, "report.by=[stage]", f"report.out_dir={out_dir}"))
+    assert [g["by"] for g in result["table"]["groups"]] == [{"stage": "one_ray"}, {"stage": "cone"}]
+    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.md", "sweep_failures.csv"]
+    rows = _csv(out_dir / "sweep_failures.csv")
+    assert [(r["stage"], r["layout"], r["runs"]) for r in rows] == [("one_ray", "V2", "2"), ("cone", "V1", "1")]
+    assert float(rows[0]["collision_mean"]) == 1.5 and float(rows[0]["hit_rectangle_corner_mean"]) == 1.0
+    assert float(rows[0]["hit_circle_mean"]) == 0.5 and float(rows[0]["immobile_mean"]) == 0.5
+    assert float(rows[1]["timeout_mean"]) == 1.0 and float(rows[1]["collision_mean"]) == 0.0
+    md = (out_dir / "sweep.md").read_text()
+    assert "## Failures in the final pass" in md
+    assert (
+        "| one_ray | V2 | 2 | 1.5 (2, 1) | 0.5 (0, 1) | 0 (0, 0) | 1 (2, 0) | 0 (0, 0) | 0 (0, 0) | 0.5 (1, 0) |" in md
+    )
+
+
+def test_sweep_without_pass_json_writes_no_failure_table(tmp_path):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    run_id = synthetic_run(uri, "train", ["validation.envs=[v1]"], train_metrics({"V1": 0.5}), decisions=[])
+    out_dir = tmp_path / "sweep"
+    report.run(_report_cfg(uri, "sweep", {"train": [run_id]}, f"report.out_dir={out_dir}"))
+    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.md"]
+    assert "Failures" not in (out_dir / "sweep.md").read_text()
+
+
+def test_sweep_whose_runs_never_failed_says_so(tmp_path):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    final = _final_pass(V1=(0, 0, 0, {}))
+    run_id = synthetic_run(
+        uri, "train", ["validation.envs=[v1]"], train_metrics({"V1": 1.0}), decisions=[], final_pass=final
+    )
+    out_dir = tmp_path / "sweep"
+    report.run(_report_cfg(uri, "sweep", {"train": [run_id]}, f"report.out_dir={out_dir}"))
+    assert "No run failed an episode." in (out_dir / "sweep.md").read_text()
+    assert _csv(out_dir / "sweep_failures.csv") == []
 
 
 def test_robustness_groups_validate_runs_by_noise(synthetic, tmp_path):

@@ -11,7 +11,7 @@ import pytest
 from fbcl.errors import ConfigError
 from fbcl.layouts.model import LayoutError, layout_from_dict
 from fbcl.world import World
-from fbcl.world.robot import OUTCOME_ID
+from fbcl.world.robot import OUTCOME_ID, WorldSpec
 
 FF, SF, TR, TL, OR, OL = range(6)
 R_ROBOT = 0.035
@@ -346,6 +346,42 @@ def test_safe_state_bonus_only_when_nothing_is_seen(world_factory, world_spec):
     world.reset(poses=[[0.5, 0.5, 0.0], [1.0, 1.6, 0.0]])
     result = world.step([TL, TL])
     assert result.reward.tolist() == pytest.approx([-1.0, 4.0])
+
+
+def test_clearance_penalty_reaches_what_lies_between_the_rays(world_factory, world_spec):
+    """A post 5 mm from the body in the arc between the rays at 0.80 and 1.57 rad: every sensor
+    reads nothing, yet the penalty applies, by how far inside the margin the body is."""
+    spec = dataclasses.replace(world_spec, clearance_penalty=4.0, clearance_margin=0.02)
+    centre = R_ROBOT + 0.005 + 0.01  # m from the robot's centre to the post's (radius 0.01)
+    post = {"type": "circle", "x": 0.5 + centre * math.cos(1.185), "y": 0.5 + centre * math.sin(1.185), "radius": 0.01}
+    world = world_factory(post, spec=spec, num_robots=2)
+    world.reset(poses=[[0.5, 0.5, 0.0], [1.0, 1.6, 0.0]])
+    assert np.all(world.sensors[0] == world.robot.sensor_range)  # the single rays miss it
+    result = world.step([TR, TR])  # in place: no progress reward, the post stays 5 mm away
+    assert result.reward.tolist() == pytest.approx([-1.0 - 4.0 * (1 - 0.005 / 0.02), -1.0])
+
+
+def test_clearance_penalty_is_off_by_default_and_not_added_to_a_collision(world_factory, world_spec):
+    assert world_spec.clearance_penalty == 0.0
+    post = {"type": "circle", "x": 0.5 + R_ROBOT + 0.01 + 0.05, "y": 0.5, "radius": 0.05}
+    rewards = []
+    for spec in (world_spec, dataclasses.replace(world_spec, clearance_penalty=4.0)):
+        world = world_factory(post, spec=spec)
+        world.reset(poses=[[0.5, 0.5, 0.0]])
+        result = steps(world, FF, 1)  # 15.7 mm forward into a post 10 mm ahead
+        assert result.outcome[0] == OUTCOME_ID["collision"]
+        rewards.append(result.reward[0])
+    assert rewards[1] == rewards[0]
+
+
+@pytest.mark.parametrize(
+    "key, value", [("clearance_penalty", -1.0), ("clearance_margin", 0.0), ("clearance_margin", -0.01)]
+)
+def test_bad_clearance_terms_are_refused(base_cfg, key, value):
+    cfg = base_cfg.world.copy()
+    cfg.reward[key] = value
+    with pytest.raises(ConfigError, match=rf"world\.reward\.{key}: {value}"):
+        WorldSpec.from_config(cfg)
 
 
 # ---------------------------------------------------------------- determinism and batches

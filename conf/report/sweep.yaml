@@ -5,4 +5,4 @@ kind: sweep
 runs: null                # stage -> [MLflow run ids of fbcl train]
 out_dir: null             # null: outputs/reports/sweep/
 layouts: null             # null: every layout of the runs' final pass (final/<ENV>/success_rate)
-by: [curriculum.p_success]  # the swept params (flattened config keys, as logged)
+by: [curriculum.p_success]  # the swept params (flattened config keys, as logged); [stage]: by pipeline stage

@@ -62,6 +62,7 @@ class ReportConfig:
     paper: bool = True
     # sweep, robustness: run params (flattened config keys, e.g. curriculum.p_success,
     # world.noise.sensor_std) whose values group the runs; one row group per distinct value.
+    # `stage` groups by the keys of `runs` instead, in their order (a pipeline's stages).
     by: list[str] = field(default_factory=list)
 
 

@@ -13,6 +13,10 @@ class RewardConfig:
     step: float = -1.0  # reward every step, discourages wandering
     safe_state_bonus: float = 0.0  # per step with no sensor seeing anything (the paper used +5 in T2)
     immobile: float = -100.0  # reward when an episode is cut as immobile (a local minimum); 0 = none
+    # Reward lost per step at contact distance, falling linearly to 0 at clearance_margin (exact
+    # body-to-obstacle geometry, so it also reaches what lies between the IR rays); 0 = off.
+    clearance_penalty: float = 0.0
+    clearance_margin: float = 0.02  # m of free space from the body below which clearance_penalty applies
 
 
 @dataclass

@@ -170,8 +170,11 @@ class Composer:
             del job["hydra"]
         return job
 
-    def launch(self, hydra_overrides: Sequence[str], jobs: Sequence[Sequence[str]]) -> list[Any]:
-        """One Hydra multirun of these jobs through the launcher ``hydra_overrides`` chooses."""
+    def launch(
+        self, hydra_overrides: Sequence[str], jobs: Sequence[Sequence[str]], planned: Mapping[str, str] | None = None
+    ) -> list[Any]:
+        """One Hydra multirun of these jobs through the launcher ``hydra_overrides`` chooses;
+        ``planned``: job name -> the config hash it had when the pipeline was planned."""
         from hydra.core.plugins import Plugins
         from hydra.core.utils import JobReturn
         from hydra.types import HydraContext, RunMode
@@ -190,20 +193,32 @@ class Composer:
         callbacks = Callbacks(master)
         launcher = Plugins.instance().instantiate_launcher(
             hydra_context=HydraContext(config_loader=self.hydra.config_loader, callbacks=callbacks),
-            task_function=functools.partial(run_job, self.command, self.verb),
+            task_function=functools.partial(run_job, self.command, self.verb, dict(planned or {})),
             config=master,
         )
         returns: Sequence[JobReturn] = launcher.launch([list(j) for j in jobs], initial_job_idx=0)
         return list(returns)
 
 
-def run_job(command: str, verb: str | None, cfg: DictConfig) -> dict[str, Any]:
+def run_job(command: str, verb: str | None, planned: Mapping[str, str], cfg: DictConfig) -> dict[str, Any]:
     """A pipeline job in its launcher's process: the command's ``run`` (overrides were checked when
-    the pipeline was planned), bracketed by the progress lines."""
+    the pipeline was planned), bracketed by the progress lines. A job whose config is no longer the
+    one planned (a file under conf/ edited while the pipeline ran) is refused before it records
+    anything: the cache was looked up, and its run will be found, by the planned config's hash."""
     from fbcl.cli import COMMANDS
+    from fbcl.tracking.params import hash_of, resolved_container
 
-    module = importlib.import_module(COMMANDS[command])
     name = f"{cfg.logger.stage} {cfg.logger.job or ''}".strip()
+    expected = planned.get(name)
+    if expected is not None:
+        actual = hash_of(resolved_container(cfg))
+        if actual != expected:
+            raise PipelineError(
+                f"{name}: its config changed since the pipeline was planned (config hash {actual}, planned "
+                f"{expected}): a config file was edited while the pipeline ran; run the same command again "
+                f"to plan with the files as they are now"
+            )
+    module = importlib.import_module(COMMANDS[command])
     show(f"[pipeline] {name}: started (fbcl {command}{' ' + verb if verb else ''})")
     start = time.monotonic()
     payload = module.run(cfg, verb)
@@ -547,7 +562,8 @@ class PipelineRunner:
         show(
             f"[pipeline] stage {stage.name}: {len(todo)} job(s) of fbcl {stage.command} through the {launcher} launcher"
         )
-        returns = self.composer(stage).launch(hydra_overrides, job_lists)
+        planned = {job.name: job.config_hash for job, _ in todo if job.config_hash is not None}
+        returns = self.composer(stage).launch(hydra_overrides, job_lists, planned)
         failed = []
         for (job, _), ret in zip(todo, returns):
             if ret.status == JobStatus.COMPLETED:

@@ -35,6 +35,7 @@ log = logging.getLogger(__name__)
 PASS_PREFIX = {"train": "final", "validate": "val"}
 # The JSON of that pass (SuiteResult.to_dict): each layout's episodes (= starts) and successes.
 PASS_ARTIFACT = {"train": "validation/final.json", "validate": "validation/validation.json"}
+BY_STAGE = "stage"  # report.by's name for the report.runs key (the pipeline stage) a run came under
 DECISIONS_ARTIFACT = "curriculum/decisions.jsonl"  # fbcl train's curriculum decisions, one per round
 OUTCOMES = ("success", "collision", "timeout", "immobile")  # the outcome rates a pass logs per layout
 SIDES = 4  # validation starts lie on the 4 sides of a square (validation.starts.per_side each)
@@ -59,6 +60,9 @@ class RunRecord:
     starts: dict[str, int] = field(default_factory=dict)  # validation starts (episodes) per layout
     successes: dict[str, int] = field(default_factory=dict)  # successful episodes per layout
     decisions: list[dict[str, Any]] | None = None  # train: curriculum/decisions.jsonl, when read
+    # Per layout, the pass JSON's outcome counts and what the collisions hit (fbcl.evaluation.results):
+    # {"collision": 3, "timeout": 0, "immobile": 1, "hit": {"circle": 1, "rectangle_corner": 2, ...}}
+    failures: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
     def prefix(self) -> str:
@@ -189,6 +193,10 @@ def _read_run(client: MlflowClient, uri: str, stage: str, run_id: str, allowed: 
         for env in result.get("envs", []):
             record.starts[str(env["name"])] = int(env["episodes"])
             record.successes[str(env["name"])] = int(env["success"])
+            record.failures[str(env["name"])] = {
+                **{k: int(env.get(k, 0)) for k in OUTCOMES[1:]},
+                "hit": dict((env.get("collisions") or {}).get("hit", {})),
+            }
     return record
 
 
@@ -253,13 +261,19 @@ def _order(value: str) -> tuple[int, float, str]:
 
 def group_runs(records: Sequence[RunRecord], by: Sequence[str]) -> list[tuple[tuple[str, ...], list[RunRecord]]]:
     """The runs grouped by their values of the ``by`` params (as logged), groups in numeric order,
-    runs in each by seed; a run without one of the params is refused."""
+    runs in each by seed; a run without one of the params is refused. ``stage`` (BY_STAGE) groups by
+    the key of report.runs a run was given under, in report.runs' order (a pipeline's stages)."""
     groups: dict[tuple[str, ...], list[RunRecord]] = {}
+    stage_order = {stage: i for i, stage in enumerate(dict.fromkeys(r.stage for r in records))}
     for record in records:
-        key = tuple(record.param(k, "report.by") for k in by)
+        key = tuple(record.stage if k == BY_STAGE else record.param(k, "report.by") for k in by)
         groups.setdefault(key, []).append(record)
+
+    def order(key: tuple[str, ...]) -> list[tuple[int, float, str]]:
+        return [(0, stage_order[v], v) if k == BY_STAGE else _order(v) for k, v in zip(by, key)]
+
     out = []
-    for key in sorted(groups, key=lambda k: [_order(v) for v in k]):
+    for key in sorted(groups, key=order):
         runs = sorted(groups[key], key=lambda r: (_order(r.params.get("seed", "")), r.run_id))
         seeds = [r.params.get("seed") for r in runs]
         if len(set(seeds)) < len(seeds):

@@ -9,7 +9,12 @@ Where each number comes from (docs/tracking.md; fbcl.training.publish):
 * frames: ``curriculum/frames``, env frames trained over the run at its last round;
 * layouts made: the ``new_env`` decisions in ``curriculum/decisions.jsonl`` (Algorithm 2's layouts);
 * wall: ``final/wall_s``, the run's training and validation time (resumed parts summed); a run
-  recorded before that metric existed gets the MLflow run's start-to-end time instead.
+  recorded before that metric existed gets the MLflow run's start-to-end time instead;
+* failures (``sweep_failures.csv`` and the second table): per layout the final pass's collisions,
+  what they hit (circle, rectangle edge or corner, wall) and the timeout and immobile episodes,
+  from its ``validation/final.json``.
+
+``report.by=[stage]`` groups by pipeline stage (the keys of report.runs) instead of params.
 """
 
 from __future__ import annotations
@@ -18,13 +23,16 @@ from collections.abc import Sequence
 from typing import Any
 
 from fbcl.config.report import ReportConfig
-from fbcl.reports.runs import RunRecord, group_runs, report_layouts
+from fbcl.layouts.geometry import CONTACT_KINDS
+from fbcl.reports.runs import OUTCOMES, RunRecord, group_runs, report_layouts
 from fbcl.reports.tables import Report, SpreadCell, csv_text, markdown_table, short_id
 
 COMMANDS = ("train",)
 # The per-run quantities besides success, in table order: (column, decimals of a group's mean).
 EXTRAS = (("rounds", 1), ("layouts_made", 1), ("frames", 0), ("wall_s", 0))
 SUCCESS_DECIMALS = 1  # success %, as the paper prints it
+# The failure table's counts, in order: each failed outcome, the collisions split by what they hit.
+FAILURE_COLUMNS = (*OUTCOMES[1:2], *(f"hit.{k}" for k in CONTACT_KINDS), *OUTCOMES[2:])
 
 
 def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float]:
@@ -93,6 +101,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
             }
         )
     table = markdown_table(headers, md_rows)
+    failures_md, failures_csv, failures_data = failure_table(rc.by, groups, layouts)
     csv_headers = [*rc.by, "runs", "seeds"]
     for q in quantities:
         unit = "_pct" if q in layouts or q == "mean" else ""
@@ -108,9 +117,64 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
         "",
         table,
     ]
+    texts = {"sweep.csv": csv_text(csv_headers, csv_rows)}
+    if failures_md:
+        md += [
+            "",
+            "## Failures in the final pass",
+            "",
+            "Episodes of the layout's starts per run, the group's mean and each run's count in seed order, "
+            "for the layouts where a run failed: collisions, split by what the body touched (the nearest "
+            "solid feature at the end pose), then timeout and immobile episodes.",
+            "",
+            failures_md,
+        ]
+        texts["sweep_failures.csv"] = failures_csv
     return Report(
         kind="sweep",
-        texts={"sweep.md": "\n".join(md) + "\n", "sweep.csv": csv_text(csv_headers, csv_rows)},
-        data={"by": list(rc.by), "layouts": layouts, "groups": data_groups},
+        texts={"sweep.md": "\n".join(md) + "\n", **texts},
+        data={"by": list(rc.by), "layouts": layouts, "groups": data_groups, "failures": failures_data},
         summary=table,
     )
+
+
+def failure_table(
+    by: Sequence[str], groups: Sequence[tuple[tuple[str, ...], Sequence[RunRecord]]], layouts: Sequence[str]
+) -> tuple[str, str, list[dict[str, Any]]]:
+    """(Markdown, CSV, data) of each group's failed episodes per layout; empty when no run has
+    its pass JSON. A layout where no run of the group failed gets no row."""
+    if not any(r.failures for _, runs in groups for r in runs):
+        return "", "", []
+    md_rows: list[list[Any]] = []
+    csv_rows: list[list[Any]] = []
+    data: list[dict[str, Any]] = []
+    for key, runs in groups:
+        counted = [r for r in runs if r.failures]
+        for name in layouts:
+            per_run = [_failure_counts(r, name) for r in counted if name in r.failures]
+            if not per_run or not any(any(c.values()) for c in per_run):
+                continue
+            means = {c: sum(p[c] for p in per_run) / len(per_run) for c in FAILURE_COLUMNS}
+            md_rows.append(
+                [*key, name, len(per_run), *(_count_cell(means[c], [p[c] for p in per_run]) for c in FAILURE_COLUMNS)]
+            )
+            csv_rows.append([*key, name, len(per_run), *(means[c] for c in FAILURE_COLUMNS)])
+            data.append({"by": dict(zip(by, key)), "layout": name, "runs": per_run, "mean": means})
+    labels = [c.removeprefix("hit.").replace("_", " ") for c in FAILURE_COLUMNS]
+    md = markdown_table([*by, "layout", "runs", *labels], md_rows) if md_rows else "No run failed an episode."
+    csv = csv_text([*by, "layout", "runs", *(f"{c.replace('.', '_')}_mean" for c in FAILURE_COLUMNS)], csv_rows)
+    return md, csv, data
+
+
+def _failure_counts(record: RunRecord, layout: str) -> dict[str, int]:
+    counts = record.failures[layout]
+    hits = counts.get("hit", {})
+    return {c: int(hits.get(c[4:], 0)) if c.startswith("hit.") else int(counts.get(c, 0)) for c in FAILURE_COLUMNS}
+
+
+def _count_cell(mean: float, values: Sequence[int]) -> str:
+    """ "26.7 (29, 44, 7)": the mean and each run's count; one run: its count."""
+    if len(values) == 1:
+        return str(values[0])
+    shown = str(int(mean)) if float(mean).is_integer() else f"{mean:.1f}"
+    return f"{shown} ({', '.join(str(v) for v in values)})"

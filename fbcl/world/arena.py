@@ -401,7 +401,8 @@ class World:
         self._sense(idx)
 
         after = self.goal_distance(idx)
-        collided = self.clearance(np.column_stack([x, y])) <= CONTACT_TOLERANCE
+        free = self.clearance(np.column_stack([x, y]))
+        collided = free <= CONTACT_TOLERANCE
         reached = (after <= spec.goal_radius) & ~collided  # collision beats goal in the same step
         improved = after < self.best_distance[idx] - spec.immobile_min_progress
         self.best_distance[idx] = np.where(improved, after, self.best_distance[idx])
@@ -416,6 +417,10 @@ class World:
         reward += np.where(reached, spec.reward_goal, 0.0) + np.where(collided, spec.reward_collision, 0.0)
         if spec.reward_immobile:
             reward += np.where(immobile, spec.reward_immobile, 0.0)
+        if spec.clearance_penalty:
+            # a collision has its own reward; near misses pay by how close they came
+            near = np.clip(1.0 - free / spec.clearance_margin, 0.0, 1.0)
+            reward -= spec.clearance_penalty * np.where(collided, 0.0, near)
 
         outcome = np.select(
             [reached, collided, timeout, immobile],

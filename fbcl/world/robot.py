@@ -141,6 +141,8 @@ class WorldSpec:
     reward_step: float
     safe_state_bonus: float
     reward_immobile: float
+    clearance_penalty: float
+    clearance_margin: float
     immobile_window: int
     immobile_min_progress: float
     sensor_noise_std: float
@@ -162,10 +164,15 @@ class WorldSpec:
             ("world.immobile.min_progress", cfg.immobile.min_progress, cfg.immobile.min_progress >= 0),
             ("world.noise.sensor_std", cfg.noise.sensor_std, cfg.noise.sensor_std >= 0),
             ("world.noise.wheel_std", cfg.noise.wheel_std, cfg.noise.wheel_std >= 0),
+            ("world.reward.clearance_penalty", cfg.reward.clearance_penalty, cfg.reward.clearance_penalty >= 0),
+            ("world.reward.clearance_margin", cfg.reward.clearance_margin, cfg.reward.clearance_margin > 0),
         ]
         for key, value, ok in checks:
             if not ok:
-                raise ConfigError(f"{key}: {value} is out of range (must be positive; noise and min_progress may be 0)")
+                raise ConfigError(
+                    f"{key}: {value} is out of range "
+                    f"(must be positive; noise, min_progress and clearance_penalty may be 0)"
+                )
         if len(goal_xy) != 2:
             raise ConfigError(f"goal: {list(goal_xy)} must be [x, y] (m)")
         if not (0 < goal_xy[0] < size[0] and 0 < goal_xy[1] < size[1]):
@@ -185,6 +192,8 @@ class WorldSpec:
             reward_step=float(cfg.reward.step),
             safe_state_bonus=float(cfg.reward.safe_state_bonus),
             reward_immobile=float(cfg.reward.immobile),
+            clearance_penalty=float(cfg.reward.clearance_penalty),
+            clearance_margin=float(cfg.reward.clearance_margin),
             immobile_window=int(cfg.immobile.window),
             immobile_min_progress=float(cfg.immobile.min_progress),
             sensor_noise_std=float(cfg.noise.sensor_std),

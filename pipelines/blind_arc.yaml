@@ -1,0 +1,49 @@
+# The blind arc (docs/results.md, "the blind arc"): the single-ray IR sensors miss the rectangle
+# corners and posts that lie between their rays, and V6, V8, V9 stay below the bar. This declares
+# the whole measurement, 3 full seeds per row, the feedback curriculum on its defaults otherwise:
+#   1. which sensor: the paper's single ray, a 3-ray cone over 0.77 rad (the gap between the rays
+#      at ±0.80 and ±1.57 rad), a 5-ray cone over 1.0 rad (conf/experiment/blind_arc/cone*.yaml);
+#   2. three further levers, each on the cone named by `cone`: an EMA of the weights against the
+#      flicker between rounds, half of the robots in rectangle layouts from round 1, and a reward
+#      penalty near obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml).
+# The single-ray jobs are the same configs as paper_table4's "proposed" stage, so with
+# `reuse=config` a finished one is found and not run again. About 7.5 h on 2 cores, one job at a
+# time; killed, the same command continues.
+#   fbcl pipeline run pipelines/blind_arc.yaml reuse=config
+#   fbcl pipeline run pipelines/blind_arc.yaml reuse=config cone=blind_arc/cone5   # levers on the 5-ray cone
+name: blind_arc
+description: "The blind arc: 1 ray vs sensor cones, then levers on the cone; the feedback curriculum, 3 seeds each"
+
+seeds: [0, 1, 2]
+cone: blind_arc/cone3   # the conf/experiment/ preset of the cone the levers are measured on
+launcher: basic         # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
+
+stages:
+  one_ray:
+    command: train
+    sweep: {seed: "${seeds}"}
+  cone3:
+    command: train
+    overrides: [experiment=blind_arc/cone3]
+    sweep: {seed: "${seeds}"}
+  cone5:
+    command: train
+    overrides: [experiment=blind_arc/cone5]
+    sweep: {seed: "${seeds}"}
+  cone_ema:
+    command: train
+    overrides: ["experiment=[${cone},ablation/ema]"]        # validate an EMA of the weights (0.999 per update)
+    sweep: {seed: "${seeds}"}
+  cone_rectangles:
+    command: train
+    # a quarter of the robots (the preset's 0.25) was not enough in session 8: half
+    overrides: ["experiment=[${cone},ablation/extra_layouts]", curriculum.extra_fraction=0.5]
+    sweep: {seed: "${seeds}"}
+  cone_clearance:
+    command: train
+    overrides: ["experiment=[${cone},blind_arc/clearance]"]
+    sweep: {seed: "${seeds}"}
+  table:
+    command: report
+    needs: [one_ray, cone3, cone5, cone_ema, cone_rectangles, cone_clearance]
+    overrides: [report=sweep, "report.by=[stage]"]

@@ -325,7 +325,7 @@ def _tiny() -> str:
     from fbcl.tracking import flatten
 
     smoke = flatten(OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "experiment" / "smoke.yaml")))
-    keys = [f"{k}={v}".replace("'", "") for k, v in smoke.items()]
+    keys = [f"{k}={override_value(v)}" for k, v in smoke.items()]
     keys += ["validation.envs=[v1]", "validation.max_starts=2", "curriculum.max_rounds=1"]
     return "overrides=[" + ",".join(f'"{k}"' for k in keys) + "]"
 

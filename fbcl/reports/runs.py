@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fbcl.errors import ConfigError
+from fbcl.layouts.geometry import CONTACT_KINDS
 from fbcl.tracking import TAG_COMMAND, resolve_tracking_uri
 from fbcl.tracking.store import client_for
 
@@ -38,6 +39,9 @@ PASS_ARTIFACT = {"train": "validation/final.json", "validate": "validation/valid
 BY_STAGE = "stage"  # report.by's name for the report.runs key (the pipeline stage) a run came under
 DECISIONS_ARTIFACT = "curriculum/decisions.jsonl"  # fbcl train's curriculum decisions, one per round
 OUTCOMES = ("success", "collision", "timeout", "immobile")  # the outcome rates a pass logs per layout
+# A pass's failed episodes per layout, as a report counts them from its JSON: each failed outcome,
+# the collisions also split by what the body touched (fbcl.layouts.geometry.CONTACT_KINDS).
+FAILURE_COUNTS = ("collision", *(f"hit.{k}" for k in CONTACT_KINDS), "timeout", "immobile")
 SIDES = 4  # validation starts lie on the 4 sides of a square (validation.starts.per_side each)
 
 
@@ -60,9 +64,9 @@ class RunRecord:
     starts: dict[str, int] = field(default_factory=dict)  # validation starts (episodes) per layout
     successes: dict[str, int] = field(default_factory=dict)  # successful episodes per layout
     decisions: list[dict[str, Any]] | None = None  # train: curriculum/decisions.jsonl, when read
-    # Per layout, the pass JSON's outcome counts and what the collisions hit (fbcl.evaluation.results):
-    # {"collision": 3, "timeout": 0, "immobile": 1, "hit": {"circle": 1, "rectangle_corner": 2, ...}}
-    failures: dict[str, dict[str, Any]] = field(default_factory=dict)
+    # Per layout, the pass JSON's FAILURE_COUNTS (fbcl.evaluation.results), e.g.
+    # {"collision": 3, "hit.circle": 1, "hit.rectangle_corner": 2, ..., "timeout": 0, "immobile": 1}
+    failures: dict[str, dict[str, int]] = field(default_factory=dict)
 
     @property
     def prefix(self) -> str:
@@ -193,10 +197,10 @@ def _read_run(client: MlflowClient, uri: str, stage: str, run_id: str, allowed: 
         for env in result.get("envs", []):
             record.starts[str(env["name"])] = int(env["episodes"])
             record.successes[str(env["name"])] = int(env["success"])
-            record.failures[str(env["name"])] = {
-                **{k: int(env.get(k, 0)) for k in OUTCOMES[1:]},
-                "hit": dict((env.get("collisions") or {}).get("hit", {})),
-            }
+            hits = (env.get("collisions") or {}).get("hit", {})
+            counts = {k: int(env.get(k, 0)) for k in OUTCOMES[1:]}
+            counts.update({f"hit.{k}": int(hits.get(k, 0)) for k in CONTACT_KINDS})
+            record.failures[str(env["name"])] = counts
     return record
 
 

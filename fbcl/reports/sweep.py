@@ -23,16 +23,13 @@ from collections.abc import Sequence
 from typing import Any
 
 from fbcl.config.report import ReportConfig
-from fbcl.layouts.geometry import CONTACT_KINDS
-from fbcl.reports.runs import OUTCOMES, RunRecord, group_runs, report_layouts
-from fbcl.reports.tables import Report, SpreadCell, csv_text, markdown_table, short_id
+from fbcl.reports.runs import FAILURE_COUNTS, RunRecord, group_runs, report_layouts
+from fbcl.reports.tables import Report, SpreadCell, csv_text, markdown_table, number, short_id
 
 COMMANDS = ("train",)
 # The per-run quantities besides success, in table order: (column, decimals of a group's mean).
 EXTRAS = (("rounds", 1), ("layouts_made", 1), ("frames", 0), ("wall_s", 0))
 SUCCESS_DECIMALS = 1  # success %, as the paper prints it
-# The failure table's counts, in order: each failed outcome, the collisions split by what they hit.
-FAILURE_COLUMNS = (*OUTCOMES[1:2], *(f"hit.{k}" for k in CONTACT_KINDS), *OUTCOMES[2:])
 
 
 def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float]:
@@ -151,30 +148,23 @@ def failure_table(
     for key, runs in groups:
         counted = [r for r in runs if r.failures]
         for name in layouts:
-            per_run = [_failure_counts(r, name) for r in counted if name in r.failures]
+            per_run = [r.failures[name] for r in counted if name in r.failures]
             if not per_run or not any(any(c.values()) for c in per_run):
                 continue
-            means = {c: sum(p[c] for p in per_run) / len(per_run) for c in FAILURE_COLUMNS}
+            means = {c: sum(p[c] for p in per_run) / len(per_run) for c in FAILURE_COUNTS}
             md_rows.append(
-                [*key, name, len(per_run), *(_count_cell(means[c], [p[c] for p in per_run]) for c in FAILURE_COLUMNS)]
+                [*key, name, len(per_run), *(_count_cell(means[c], [p[c] for p in per_run]) for c in FAILURE_COUNTS)]
             )
-            csv_rows.append([*key, name, len(per_run), *(means[c] for c in FAILURE_COLUMNS)])
+            csv_rows.append([*key, name, len(per_run), *(means[c] for c in FAILURE_COUNTS)])
             data.append({"by": dict(zip(by, key)), "layout": name, "runs": per_run, "mean": means})
-    labels = [c.removeprefix("hit.").replace("_", " ") for c in FAILURE_COLUMNS]
+    labels = [c.removeprefix("hit.").replace("_", " ") for c in FAILURE_COUNTS]
     md = markdown_table([*by, "layout", "runs", *labels], md_rows) if md_rows else "No run failed an episode."
-    csv = csv_text([*by, "layout", "runs", *(f"{c.replace('.', '_')}_mean" for c in FAILURE_COLUMNS)], csv_rows)
+    csv = csv_text([*by, "layout", "runs", *(f"{c.replace('.', '_')}_mean" for c in FAILURE_COUNTS)], csv_rows)
     return md, csv, data
-
-
-def _failure_counts(record: RunRecord, layout: str) -> dict[str, int]:
-    counts = record.failures[layout]
-    hits = counts.get("hit", {})
-    return {c: int(hits.get(c[4:], 0)) if c.startswith("hit.") else int(counts.get(c, 0)) for c in FAILURE_COLUMNS}
 
 
 def _count_cell(mean: float, values: Sequence[int]) -> str:
     """ "26.7 (29, 44, 7)": the mean and each run's count; one run: its count."""
     if len(values) == 1:
         return str(values[0])
-    shown = str(int(mean)) if float(mean).is_integer() else f"{mean:.1f}"
-    return f"{shown} ({', '.join(str(v) for v in values)})"
+    return f"{number(mean)} ({', '.join(str(v) for v in values)})"

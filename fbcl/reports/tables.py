@@ -36,7 +36,8 @@ def mean_std(values: Sequence[float]) -> tuple[float | None, float | None]:
     return mean, math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1))
 
 
-def _number(value: float | None, decimals: int = 1) -> str:
+def number(value: float | None, decimals: int = 1) -> str:
+    """A count or mean as a table shows it: whole numbers without decimals, DASH for none."""
     if value is None:
         return DASH
     if float(value).is_integer():
@@ -64,7 +65,7 @@ class SuccessCell:
         if self.mean is None:
             return DASH
         spread = "" if self.std is None else f" ± {self.std:.1f}"
-        return f"{self.mean:.1f}{spread}% ({_number(self.n)}/{_number(self.starts)})"
+        return f"{self.mean:.1f}{spread}% ({number(self.n)}/{number(self.starts)})"
 
     def to_dict(self) -> dict[str, Any]:
         return {"runs": self.runs, "mean_pct": self.mean, "std_pct": self.std, "n": self.n, "starts": self.starts}

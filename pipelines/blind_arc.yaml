@@ -2,10 +2,12 @@
 # corners and posts that lie between their rays, and V6, V8, V9 stay below the bar. This declares
 # the whole measurement, 3 full seeds per row, the feedback curriculum on its defaults otherwise:
 #   1. which sensor: the paper's single ray, a 3-ray cone over 0.77 rad (the gap between the rays
-#      at ±0.80 and ±1.57 rad), a 5-ray cone over 1.0 rad (conf/experiment/blind_arc/cone*.yaml);
-#   2. three further levers, each on the cone named by `cone`: an EMA of the weights against the
-#      flicker between rounds, half of the robots in rectangle layouts from round 1, and a reward
-#      penalty near obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml).
+#      at ±0.80 and ±1.57 rad), and last a 5-ray cone over 1.0 rad
+#      (conf/experiment/blind_arc/cone*.yaml);
+#   2. three further levers, each on the cone named by `cone`: half of the robots in rectangle
+#      layouts from round 1, a reward penalty near obstacles from the exact geometry
+#      (conf/experiment/blind_arc/clearance.yaml), and an EMA of the weights against the flicker
+#      between rounds. They run before the 5-ray cone: the issue's verdict needs two levers measured.
 # The single-ray jobs are the same configs as paper_table4's "proposed" stage, so with
 # `reuse=config` a finished one is found and not run again. About 7.5 h on 2 cores, one job at a
 # time; killed, the same command continues.
@@ -26,14 +28,6 @@ stages:
     command: train
     overrides: [experiment=blind_arc/cone3]
     sweep: {seed: "${seeds}"}
-  cone5:
-    command: train
-    overrides: [experiment=blind_arc/cone5]
-    sweep: {seed: "${seeds}"}
-  cone_ema:
-    command: train
-    overrides: ["experiment=[${cone},ablation/ema]"]        # validate an EMA of the weights (0.999 per update)
-    sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
     # a quarter of the robots (the preset's 0.25) was not enough in session 8: half
@@ -43,7 +37,17 @@ stages:
     command: train
     overrides: ["experiment=[${cone},blind_arc/clearance]"]
     sweep: {seed: "${seeds}"}
+  cone_ema:
+    command: train
+    overrides: ["experiment=[${cone},ablation/ema]"]        # validate an EMA of the weights (0.999 per update)
+    sweep: {seed: "${seeds}"}
+  # last: read at validation the two cones scored alike on the single-ray networks (docs/results.md,
+  # session 11), and 5 rays cost 7 % of training frames/s against 3 % for 3 rays
+  cone5:
+    command: train
+    overrides: [experiment=blind_arc/cone5]
+    sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, cone5, cone_ema, cone_rectangles, cone_clearance]
+    needs: [one_ray, cone3, cone_rectangles, cone_clearance, cone_ema, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

@@ -4,12 +4,14 @@
 #   1. which sensor: the paper's single ray, a 3-ray cone over 0.77 rad (the gap between the rays
 #      at ±0.80 and ±1.57 rad), and last a 5-ray cone over 1.0 rad
 #      (conf/experiment/blind_arc/cone*.yaml);
-#   2. three further levers, each on the cone named by `cone`: half of the robots in rectangle
+#   2. the robot's 3-ray cone read at validation while the training worlds simulate its middle
+#      ray (conf/experiment/blind_arc/train_ray.yaml);
+#   3. three further levers, each on the cone named by `cone`: half of the robots in rectangle
 #      layouts from round 1, a reward penalty near obstacles from the exact geometry
 #      (conf/experiment/blind_arc/clearance.yaml), and an EMA of the weights against the flicker
-#      between rounds. They run before the 5-ray cone: the issue's verdict needs two levers measured.
+#      between rounds. They run before the 5-ray cone: the verdict needs levers measured.
 # The single-ray jobs are the same configs as paper_table4's "proposed" stage, so with
-# `reuse=config` a finished one is found and not run again. About 7.5 h on 2 cores, one job at a
+# `reuse=config` a finished one is found and not run again. About 9 h on 2 cores, one job at a
 # time; killed, the same command continues.
 #   fbcl pipeline run pipelines/blind_arc.yaml reuse=config
 #   fbcl pipeline run pipelines/blind_arc.yaml reuse=config cone=blind_arc/cone5   # levers on the 5-ray cone
@@ -27,6 +29,11 @@ stages:
   cone3:
     command: train
     overrides: [experiment=blind_arc/cone3]
+    sweep: {seed: "${seeds}"}
+  train_ray:
+    command: train
+    # the robot reads the 3-ray cone, the training worlds its middle ray (conf/experiment/blind_arc/train_ray.yaml)
+    overrides: [experiment=blind_arc/train_ray]
     sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
@@ -49,5 +56,5 @@ stages:
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, cone_rectangles, cone_clearance, cone_ema, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_clearance, cone_ema, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

@@ -276,6 +276,57 @@ def test_non_integer_rays_fail_at_compose(value):
     assert "sensor_rays" in f"{info.value} {info.value.__cause__}"
 
 
+# ---------------------------------------------------------------- a training sensor apart from the robot's
+def test_the_training_worlds_may_simulate_another_cone_than_the_robots():
+    from fbcl.training.checks import check_train_config
+
+    setup = check_train_config(load_config(["experiment=blind_arc/train_ray"]))
+    assert (setup.robot.sensor_rays, setup.robot.sensor_aperture) == (3, 0.77)  # validation's
+    assert (setup.train_robot.sensor_rays, setup.train_robot.sensor_aperture) == (1, 0.0)  # training's
+    assert np.array_equal(setup.train_robot.sensor_angles, setup.robot.sensor_angles)
+    assert (setup.train_robot.radius, setup.train_robot.sensor_range) == (setup.robot.radius, setup.robot.sensor_range)
+
+
+def test_without_a_training_sensor_training_reads_the_robots_own():
+    from fbcl.training.checks import check_train_config
+
+    setup = check_train_config(load_config(["robot.sensor_rays=3", "robot.sensor_aperture=0.77"]))
+    assert setup.train_robot is setup.robot
+    cone = ["robot.sensor_rays=3", "robot.sensor_aperture=0.77"]
+    half = check_train_config(load_config([*cone, "robot.train_sensor_rays=5"]))
+    assert (half.train_robot.sensor_rays, half.train_robot.sensor_aperture) == (5, 0.77)  # the unset key is the robot's
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["robot.train_sensor_rays=0"], r"^robot\.train_sensor_rays: 0 must be an integer >= 1"),
+        (
+            ["robot.train_sensor_rays=3", "robot.train_sensor_aperture=3.2"],
+            r"^robot\.train_sensor_aperture: 3\.2 must lie in \[0, π\)",
+        ),
+        (["robot.train_sensor_rays=3", "robot.train_sensor_aperture=-0.5"], r"^robot\.train_sensor_aperture: -0\.5"),
+        (
+            ["robot.sensor_rays=3", "robot.sensor_aperture=0.77", "robot.train_sensor_rays=1"],
+            r"^robot\.train_sensor_aperture: 0\.77 with robot\.train_sensor_rays=1: "
+            r"train_sensor_aperture needs train_sensor_rays >= 2",
+        ),
+    ],
+)
+def test_bad_training_cones_are_refused_before_any_work(overrides, message):
+    from fbcl.training.checks import check_train_config
+
+    with pytest.raises(ConfigError, match=message):
+        check_train_config(load_config(overrides))
+
+
+@pytest.mark.parametrize("value", ["1.5", "three"])
+def test_non_integer_training_rays_fail_at_compose(value):
+    with pytest.raises(ConfigCompositionException) as info:
+        load_config([f"robot.train_sensor_rays={value}"])
+    assert "train_sensor_rays" in f"{info.value} {info.value.__cause__}"
+
+
 # ---------------------------------------------------------------- the env
 @pytest.mark.parametrize("rays, aperture", [(1, 0.0), (2, 0.3), (3, 0.77), (5, 1.0)])
 def test_stacked_env_passes_check_env_specs_with_cones(rays, aperture):

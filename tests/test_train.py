@@ -363,3 +363,22 @@ def test_multirun_sweep_is_a_parent_run_with_children(tmp_path, fbcl_cli):
     assert len(children) == 2 and len(parents) == 1
     assert {r.data.tags["mlflow.parentRunId"] for r in children} == parents
     assert sorted(r.data.params["seed"] for r in children) == ["0", "1"]
+
+
+def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tmp_path, monkeypatch):
+    """robot.train_sensor_*: every training world casts the training cone, every validation and
+    final-pass world the robot's own (experiment=blind_arc/train_ray's 1 ray against 3)."""
+    from fbcl.world import arena
+
+    monkeypatch.chdir(tmp_path)
+    rays_by_layout: dict[str, set[int]] = {}
+    original = arena.World.__init__
+
+    def spy(self, robot, spec, layout, num_robots, seed=0):
+        rays_by_layout.setdefault(layout.name[0], set()).add(robot.sensor_rays)
+        original(self, robot, spec, layout, num_robots, seed)
+
+    monkeypatch.setattr(arena.World, "__init__", spy)
+    result = train(smoke_cfg(tmp_path, "experiment=[smoke,blind_arc/train_ray]"))
+    assert result.rounds == 3
+    assert rays_by_layout == {"T": {1}, "V": {3}}

@@ -10,6 +10,11 @@ sensor_range: 0.04      # m, each ray runs this far outward from the body surfac
 # angle, in [0, π); > 0 needs sensor_rays >= 2); a reading is the cone's nearest hit.
 sensor_rays: 1          # rays per sensor; 1 = one ray along the sensor's direction, the model trained so far
 sensor_aperture: 0.0    # rad, cone's full angle; 0 until a cone is chosen by measurement (benchmarks/cone_replay.py)
+# The sensor the training worlds simulate, when it is not the robot's own (an option,
+# experiment=blind_arc/train_ray): null keeps sensor_rays / sensor_aperture. Validation and the
+# final pass always read the robot's own sensor above.
+train_sensor_rays: null      # rays per sensor in training; null = sensor_rays
+train_sensor_aperture: null  # rad, the training cone's full angle; null = sensor_aperture
 sensor_height: 0.02     # m above the floor
 body_height: 0.05       # m (Bullet body only; the robot is a kinematic disc)
 # The six actions of the paper's Table 1, in index order. Either body velocities

@@ -17,7 +17,7 @@ from fbcl.layouts.resolve import arena_params, layout_from_config
 from fbcl.layouts.suite import available_layouts, load_suite, resolve_layout_ref
 from fbcl.runtime import check_torch_threads
 from fbcl.training.worlds import check_extra_layouts
-from fbcl.world.robot import RobotSpec, WorldSpec
+from fbcl.world.robot import RobotSpec, WorldSpec, training_robot
 
 
 @dataclass
@@ -26,7 +26,8 @@ class TrainSetup:
 
     agent: AgentConfig
     curriculum: CurriculumConfig
-    robot: RobotSpec
+    robot: RobotSpec  # the robot as validation and the final pass read it
+    train_robot: RobotSpec  # the robot as the training worlds simulate it (robot.train_sensor_*)
     world: WorldSpec
     suite: list[Layout]  # the validation layouts, in order
     extra_layouts: list[Layout]  # curriculum.extra_layouts when extra_fraction > 0, else []
@@ -39,6 +40,7 @@ def check_train_config(cfg: DictConfig) -> TrainSetup:
     assert isinstance(agent, AgentConfig)
     check_agent_config(agent)
     robot = RobotSpec.from_config(cfg.robot)
+    train_robot = training_robot(robot, cfg.robot)
     world = WorldSpec.from_config(cfg.world)
     envs = suite_envs(cfg.validation)
     suite = load_suite(cfg.validation, **arena_params(cfg))
@@ -56,6 +58,7 @@ def check_train_config(cfg: DictConfig) -> TrainSetup:
         agent=agent,
         curriculum=curriculum,
         robot=robot,
+        train_robot=train_robot,
         world=world,
         suite=suite,
         extra_layouts=extra if curriculum.extra_fraction > 0 else [],

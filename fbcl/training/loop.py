@@ -32,6 +32,7 @@ from fbcl.training.collect import RoundStats, train_round
 from fbcl.training.publish import RunPublisher
 from fbcl.training.state import STATE_ROOT, RoundRecord, RunState
 from fbcl.training.worlds import TrainingWorlds
+from fbcl.world.robot import RobotSpec
 
 log = logging.getLogger(__name__)
 
@@ -94,8 +95,14 @@ class CurriculumTrainer:
         self.agent = DQNAgent(
             setup.agent, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale, device=str(cfg.device)
         )
+        if setup.train_robot is not robot:
+            log.info(
+                "training worlds read %s per sensor; validation and the final pass read the robot's %s",
+                _cone(setup.train_robot),
+                _cone(robot),
+            )
         self.worlds = TrainingWorlds(
-            robot, cfg.world, setup.agent.num_robots, setup.extra_layouts, setup.curriculum.extra_fraction
+            setup.train_robot, cfg.world, setup.agent.num_robots, setup.extra_layouts, setup.curriculum.extra_fraction
         )
         self.state = RunState(STATE_ROOT / tracker.config_hash)
         self.publish = RunPublisher(tracker, self.state)
@@ -398,6 +405,13 @@ class CurriculumTrainer:
                 if len(seen) >= Recording.frames:
                     break
         return seen[-1]
+
+
+def _cone(robot: RobotSpec) -> str:
+    """A sensor cone in words: '1 ray' or '3 rays over 0.77 rad'."""
+    if robot.sensor_rays == 1:
+        return "1 ray"
+    return f"{robot.sensor_rays} rays over {robot.sensor_aperture:g} rad"
 
 
 def _mean(rates: dict[str, float]) -> float:

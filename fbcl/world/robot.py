@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -206,6 +206,20 @@ class WorldSpec:
     @property
     def max_goal_distance(self) -> float:
         return math.hypot(*self.size)
+
+
+def training_robot(robot: RobotSpec, cfg: Any) -> RobotSpec:
+    """``robot`` as the training worlds simulate it: with ``robot.train_sensor_rays`` and
+    ``train_sensor_aperture`` (``cfg`` is the ``robot`` config) in place of its own cone where they
+    are set; ``robot`` itself when neither is. A training cone that could not be built is refused,
+    naming its key, before any work."""
+    rays, aperture = cfg.get("train_sensor_rays"), cfg.get("train_sensor_aperture")
+    if rays is None and aperture is None:
+        return robot
+    rays = robot.sensor_rays if rays is None else rays
+    aperture = robot.sensor_aperture if aperture is None else aperture
+    check_sensor_cone(rays, aperture, key="robot.train_sensor")
+    return replace(robot, sensor_rays=int(rays), sensor_aperture=float(aperture))
 
 
 def specs_from_config(cfg: Any, layout: Any = None) -> tuple[RobotSpec, WorldSpec]:

@@ -6,7 +6,7 @@
 #      (conf/experiment/blind_arc/cone*.yaml);
 #   2. the robot's 3-ray cone read at validation while the training worlds simulate its middle
 #      ray (conf/experiment/blind_arc/train_ray.yaml);
-#   3. three further levers, each on the cone named by `cone`: half of the robots in rectangle
+#   3. three further levers, each on the set-up named by `cone`: half of the robots in rectangle
 #      layouts from round 1, a reward penalty near obstacles from the exact geometry
 #      (conf/experiment/blind_arc/clearance.yaml), and an EMA of the weights against the flicker
 #      between rounds. They run before the 5-ray cone: the verdict needs levers measured.
@@ -19,7 +19,8 @@ name: blind_arc
 description: "The blind arc: 1 ray vs sensor cones, then levers on the cone; the feedback curriculum, 3 seeds each"
 
 seeds: [0, 1, 2]
-cone: blind_arc/cone3   # the conf/experiment/ preset of the cone the levers are measured on
+cone: blind_arc/train_ray   # the conf/experiment/ preset the levers are measured on: the best set-up on
+                            # session 12's seeds (docs/results.md); blind_arc/cone3 trains with the cone
 launcher: basic         # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
 
 stages:

@@ -6,11 +6,12 @@
 
 Plays the checkpoint's greedy policy in each layout exactly as ``fbcl validate policy=checkpoint
 policy.path=CHECKPOINT`` plays it (the suite's starts, the world, validation.max_steps and
-validation.seed, through ``fbcl.evaluation.runner.play``; the robot as configured, today's single
-rays by default) and records every pose. For every episode that ends in a collision it takes the
-robot's poses in the 3 steps before contact (the poses whose readings the policy's last stack
-held) and, for each cone RAYS:APERTURE (rays per sensor : full angle in rad), casts that cone's rays
-at those poses: a static query, the rollout stays as played. A sensor reads its cone's nearest hit;
+validation.seed, through ``fbcl.evaluation.runner.play``; the robot as configured: the default
+cone, or ``robot.sensor_rays=1`` for single-ray rollouts like docs/results.md's) and records every
+pose. For every episode that ends in a collision it takes the robot's poses in the 3 steps before
+contact (the poses whose readings the policy's last stack held) and, for each cone RAYS:APERTURE
+(rays per sensor : full angle in rad), casts that cone's rays at those poses: a static query, the
+rollout stays as played. A sensor reads its cone's nearest hit;
 a collision counts as
 
 - ``seen_hit``: some sensor's reading, within range, came from the obstacle (or wall) that was hit,
@@ -63,10 +64,9 @@ def parse_cone(text: str) -> tuple[int, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"cone {text!r}: give RAYS:APERTURE, e.g. 3:0.77 (rays, rad)") from None
     try:
-        check_sensor_cone(rays, aperture)
+        return check_sensor_cone(rays, aperture)
     except ConfigError as exc:
         raise argparse.ArgumentTypeError(f"cone {text!r}: {exc}") from None
-    return rays, aperture
 
 
 def cone_label(rays: int, aperture: float) -> str:

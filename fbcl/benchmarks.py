@@ -14,7 +14,7 @@ from omegaconf import DictConfig
 from fbcl.envs import EpuckEnv
 from fbcl.layouts.model import Layout
 from fbcl.world.arena import World, cast_rays, sensor_rays, sensor_readings
-from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config
+from fbcl.world.robot import RobotSpec, WorldSpec, specs_from_config, training_robot
 
 if TYPE_CHECKING:
     from fbcl.agents.dqn import DQNAgent
@@ -42,11 +42,19 @@ class EnvBenchRow:
         }
 
 
+def training_specs(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec]:
+    """The robot as the training worlds simulate it (``robot.train_sensor_*``, else its own cone)
+    and the world spec: the speed benchmarks time training's worlds, as ``fbcl train`` runs them."""
+    robot, spec = specs_from_config(cfg, layout)
+    return training_robot(robot, cfg.robot), spec
+
+
 def bench_env(
     cfg: DictConfig, layout: Layout, robots: int, steps: int, warmup: int, repeats: int, seed: int = 0
 ) -> EnvBenchRow:
-    """Best-of-``repeats`` robot-steps/s of the env and of its physics floor for one batch size."""
-    robot, spec = specs_from_config(cfg, layout)
+    """Best-of-``repeats`` robot-steps/s of the env and of its physics floor for one batch size,
+    with the training worlds' sensor (:func:`training_specs`)."""
+    robot, spec = training_specs(cfg, layout)
     world = World(robot, spec, layout, robots, seed=seed)
     env = EpuckEnv(world)
     generator = torch.Generator().manual_seed(seed)
@@ -100,7 +108,8 @@ def bench_env(
 
 def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, DQNAgent]:
     """(robot, world spec, fresh DQNAgent) for a training benchmark in ``layout``, with the
-    config's torch threads and seed applied, as ``fbcl train`` would build them."""
+    config's torch threads and seed applied, as ``fbcl train`` would build them (the robot with
+    the training worlds' sensor)."""
     from omegaconf import OmegaConf
 
     from fbcl.agents.dqn import DQNAgent, observation_scale
@@ -109,7 +118,7 @@ def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, 
 
     set_torch_threads(cfg.torch_threads)
     torch.manual_seed(int(cfg.seed))
-    robot, world_spec = specs_from_config(cfg, layout)
+    robot, world_spec = training_specs(cfg, layout)
     scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
     agent_cfg = OmegaConf.to_object(cfg.agent)
     assert isinstance(agent_cfg, AgentConfig)  # cfg.agent is typed by the schema

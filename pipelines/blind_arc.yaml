@@ -1,53 +1,50 @@
-# The blind arc (docs/results.md, "the blind arc"): the single-ray IR sensors miss the rectangle
-# corners and posts that lie between their rays, and V6, V8, V9 stay below the bar. This declares
-# the whole measurement, 3 full seeds per row, the feedback curriculum on its defaults otherwise:
-#   1. which sensor: the paper's single ray, a 3-ray cone over 0.77 rad (the gap between the rays
-#      at ±0.80 and ±1.57 rad), and last a 5-ray cone over 1.0 rad
-#      (conf/experiment/blind_arc/cone*.yaml);
-#   2. the robot's 3-ray cone read at validation while the training worlds simulate its middle
-#      ray (conf/experiment/blind_arc/train_ray.yaml);
-#   3. three further levers, each on the set-up named by `cone`: half of the robots in rectangle
-#      layouts from round 1, a reward penalty near obstacles from the exact geometry
-#      (conf/experiment/blind_arc/clearance.yaml), and an EMA of the weights against the flicker
-#      between rounds. They run before the 5-ray cone: the verdict needs levers measured.
-# The single-ray jobs are the same configs as paper_table4's "proposed" stage, so with
-# `reuse=config` a finished one is found and not run again. About 9 h on 2 cores, one job at a
+# The blind arc (docs/results.md, "the blind arc"): the paper's single-ray IR sensors miss the
+# rectangle corners and posts that lie between their rays, and V6, V8, V9 stay below the bar. This
+# declares the whole measurement, 3 full seeds per row, the feedback curriculum on its defaults
+# otherwise:
+#   1. which sensor: the paper's single ray (experiment=blind_arc/one_ray), a 3-ray cone over
+#      0.77 rad (the gap between the rays at ±0.80 and ±1.57 rad) in training and validation
+#      (blind_arc/cone3), the defaults (train_ray: that cone read at validation while the training
+#      worlds simulate its middle ray), and last a 5-ray cone over 1.0 rad (blind_arc/cone5);
+#   2. three further levers on the defaults: half of the robots in rectangle layouts from round 1,
+#      an EMA of the weights against the flicker between rounds, and a reward penalty near
+#      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml). They run
+#      before the 5-ray cone: the verdict needs levers measured.
+# Stage names are the MLflow stage tags of the runs already stored; finished jobs are found by
+# their config hash with `reuse=config` and not run again. About 9 h on 2 cores, one job at a
 # time; killed, the same command continues.
 #   fbcl pipeline run pipelines/blind_arc.yaml reuse=config
-#   fbcl pipeline run pipelines/blind_arc.yaml reuse=config cone=blind_arc/cone5   # levers on the 5-ray cone
 name: blind_arc
-description: "The blind arc: 1 ray vs sensor cones, then levers on the cone; the feedback curriculum, 3 seeds each"
+description: "The blind arc: 1 ray vs sensor cones, then levers on the default cone; the feedback curriculum, 3 seeds each"
 
 seeds: [0, 1, 2]
-cone: blind_arc/train_ray   # the conf/experiment/ preset the levers are measured on: the best set-up on
-                            # session 12's seeds (docs/results.md); blind_arc/cone3 trains with the cone
 launcher: basic         # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
 
 stages:
   one_ray:
     command: train
+    overrides: [experiment=blind_arc/one_ray]   # the paper's single ray, in training and validation
     sweep: {seed: "${seeds}"}
   cone3:
     command: train
     overrides: [experiment=blind_arc/cone3]
     sweep: {seed: "${seeds}"}
   train_ray:
-    command: train
-    # the robot reads the 3-ray cone, the training worlds its middle ray (conf/experiment/blind_arc/train_ray.yaml)
-    overrides: [experiment=blind_arc/train_ray]
+    command: train   # the defaults: the robot reads the 3-ray cone, the training worlds its middle ray
     sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
     # a quarter of the robots (the preset's 0.25) was not enough in session 8: half
-    overrides: ["experiment=[${cone},ablation/extra_layouts]", curriculum.extra_fraction=0.5]
-    sweep: {seed: "${seeds}"}
-  cone_clearance:
-    command: train
-    overrides: ["experiment=[${cone},blind_arc/clearance]"]
+    overrides: [experiment=ablation/extra_layouts, curriculum.extra_fraction=0.5]
     sweep: {seed: "${seeds}"}
   cone_ema:
     command: train
-    overrides: ["experiment=[${cone},ablation/ema]"]        # validate an EMA of the weights (0.999 per update)
+    # before the clearance: on the defaults the flicker after the scored round held every seed
+    overrides: [experiment=ablation/ema]        # validate an EMA of the weights (0.999 per update)
+    sweep: {seed: "${seeds}"}
+  cone_clearance:
+    command: train
+    overrides: [experiment=blind_arc/clearance]
     sweep: {seed: "${seeds}"}
   # last: read at validation the two cones scored alike on the single-ray networks (docs/results.md,
   # session 11), and 5 rays cost 7 % of training frames/s against 3 % for 3 rays
@@ -57,5 +54,5 @@ stages:
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_clearance, cone_ema, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_clearance, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

@@ -39,8 +39,8 @@ def test_bench_env_writes_the_contract(tmp_path, fbcl_cli):
         "bench.robots=[1,4]",
         "bench.steps=5",
         "bench.repeats=1",
-        "robot.sensor_rays=3",
-        "robot.sensor_aperture=0.5",
+        "robot.train_sensor_rays=3",  # bench env times the training worlds' sensor
+        "robot.train_sensor_aperture=0.5",
         f"out={out}",
         f"hydra.run.dir={tmp_path}/h",
         cwd=tmp_path,
@@ -48,6 +48,7 @@ def test_bench_env_writes_the_contract(tmp_path, fbcl_cli):
     assert result.returncode == 0, result.stderr[-2000:]
     payload = json.loads(out.read_text())
     assert [r["robots"] for r in payload["results"]] == [1, 4]
+    assert payload["sensor"] == {"rays": 3, "aperture": 0.5}
     for row in payload["results"]:
         assert row["robot_steps_per_s"] > 0 and row["floor_robot_steps_per_s"] > 0
         assert row["rays_per_step"] == row["robots"] * 8 * 3  # every sensor's cone of 3 rays

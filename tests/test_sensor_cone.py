@@ -171,9 +171,9 @@ LAYOUT = [
 ]
 
 
-def test_one_ray_per_sensor_is_the_single_ray_model_bit_for_bit(base_cfg, robot, world_spec, world_factory):
-    assert (robot.sensor_rays, robot.sensor_aperture) == (1, 0.0)  # the default config
-    explicit = RobotSpec.from_config(load_config(["robot.sensor_rays=1", "robot.sensor_aperture=0"]).robot)
+def test_one_ray_per_sensor_is_the_single_ray_model_bit_for_bit(robot, world_spec, world_factory):
+    assert (robot.sensor_rays, robot.sensor_aperture) == (1, 0.0)  # robot.sensor_rays=1 on the defaults
+    explicit = RobotSpec.from_config(load_config(["experiment=blind_arc/one_ray"]).robot)
     assert all(np.array_equal(getattr(robot, f.name), getattr(explicit, f.name)) for f in dataclasses.fields(robot))
     spec = dataclasses.replace(world_spec, start_clearance=0.001)  # many poses within sensing range
     world = world_factory(*LAYOUT, num_robots=600, spec=spec, seed=4)
@@ -249,7 +249,6 @@ def test_noise_is_drawn_once_per_reading_not_per_ray(robot, world_spec, world_fa
         (["robot.sensor_rays=3", "robot.sensor_aperture=3.15"], r"^robot\.sensor_aperture: 3\.15 must lie in \[0, π\)"),
         (["robot.sensor_rays=3", f"robot.sensor_aperture={math.pi}"], r"^robot\.sensor_aperture: 3\.14159"),
         (["robot.sensor_rays=3", "robot.sensor_aperture=nan"], r"^robot\.sensor_aperture: nan must lie"),
-        (["robot.sensor_aperture=0.5"], r"^robot\.sensor_aperture: 0\.5 .*sensor_aperture needs sensor_rays >= 2"),
     ],
 )
 def test_bad_cones_are_refused_naming_key_value_and_range(overrides, message):
@@ -265,8 +264,19 @@ def test_bad_cones_are_refused_naming_key_value_and_range(overrides, message):
 def test_a_bad_cone_is_refused_when_a_spec_is_built_directly(robot):
     with pytest.raises(ConfigError, match="sensor_rays: 0"):
         cone(robot, 0, 0.0)
-    with pytest.raises(ConfigError, match="sensor_aperture needs sensor_rays >= 2"):
-        cone(robot, 1, 0.3)
+    with pytest.raises(ConfigError, match=r"sensor_aperture: 3\.5 must lie in \[0, π\)"):
+        cone(robot, 3, 3.5)
+
+
+def test_one_ray_is_the_sensors_own_direction_whatever_the_aperture(robot):
+    """robot.sensor_rays=1 alone on the defaults' 0.77 rad: the aperture spreads no single ray."""
+    from fbcl.training.checks import check_train_config
+
+    setup = check_train_config(load_config(["robot.sensor_rays=1"]))
+    for spec in (setup.robot, setup.train_robot):
+        assert (spec.sensor_rays, spec.sensor_aperture) == (1, 0.0)
+        assert np.array_equal(spec.ray_offsets, [0.0])
+    assert np.array_equal(cone(robot, 1, 0.5).ray_offsets, [0.0])
 
 
 @pytest.mark.parametrize("value", ["1.5", "three", "true"])
@@ -277,10 +287,10 @@ def test_non_integer_rays_fail_at_compose(value):
 
 
 # ---------------------------------------------------------------- a training sensor apart from the robot's
-def test_the_training_worlds_may_simulate_another_cone_than_the_robots():
+def test_by_default_training_simulates_the_middle_ray_of_the_robots_cone():
     from fbcl.training.checks import check_train_config
 
-    setup = check_train_config(load_config(["experiment=blind_arc/train_ray"]))
+    setup = check_train_config(load_config([]))
     assert (setup.robot.sensor_rays, setup.robot.sensor_aperture) == (3, 0.77)  # validation's
     assert (setup.train_robot.sensor_rays, setup.train_robot.sensor_aperture) == (1, 0.0)  # training's
     assert np.array_equal(setup.train_robot.sensor_angles, setup.robot.sensor_angles)
@@ -290,10 +300,11 @@ def test_the_training_worlds_may_simulate_another_cone_than_the_robots():
 def test_without_a_training_sensor_training_reads_the_robots_own():
     from fbcl.training.checks import check_train_config
 
-    setup = check_train_config(load_config(["robot.sensor_rays=3", "robot.sensor_aperture=0.77"]))
+    unset = ["robot.train_sensor_rays=null", "robot.train_sensor_aperture=null"]
+    setup = check_train_config(load_config(unset))
     assert setup.train_robot is setup.robot
-    cone = ["robot.sensor_rays=3", "robot.sensor_aperture=0.77"]
-    half = check_train_config(load_config([*cone, "robot.train_sensor_rays=5"]))
+    assert check_train_config(load_config(["experiment=blind_arc/cone3"])).train_robot.sensor_rays == 3
+    half = check_train_config(load_config(["robot.train_sensor_rays=5", "robot.train_sensor_aperture=null"]))
     assert (half.train_robot.sensor_rays, half.train_robot.sensor_aperture) == (5, 0.77)  # the unset key is the robot's
 
 
@@ -306,11 +317,6 @@ def test_without_a_training_sensor_training_reads_the_robots_own():
             r"^robot\.train_sensor_aperture: 3\.2 must lie in \[0, π\)",
         ),
         (["robot.train_sensor_rays=3", "robot.train_sensor_aperture=-0.5"], r"^robot\.train_sensor_aperture: -0\.5"),
-        (
-            ["robot.sensor_rays=3", "robot.sensor_aperture=0.77", "robot.train_sensor_rays=1"],
-            r"^robot\.train_sensor_aperture: 0\.77 with robot\.train_sensor_rays=1: "
-            r"train_sensor_aperture needs train_sensor_rays >= 2",
-        ),
     ],
 )
 def test_bad_training_cones_are_refused_before_any_work(overrides, message):
@@ -421,7 +427,8 @@ def test_cone_replay_main_prints_json_and_a_table(cone_replay, tmp_path, capsys)
     torch.manual_seed(0)
     path = tmp_path / "agent.pt"
     DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8)).save(str(path))
-    payload = cone_replay.main([str(path), "--layouts", "v8", "--cones", "3:0.4", "validation.max_starts=8"])
+    args = [str(path), "--layouts", "v8", "--cones", "3:0.4", "validation.max_starts=8", "robot.sensor_rays=1"]
+    payload = cone_replay.main(args)  # rolled out with the single rays, as docs/results.md's table
     printed = capsys.readouterr().out
     assert json.loads(printed[: printed.rindex("}") + 1]) == payload
     assert list(payload["layouts"]) == ["V8"] and payload["rollout_sensor"] == {"rays": 1, "aperture": 0.0}
@@ -430,9 +437,13 @@ def test_cone_replay_main_prints_json_and_a_table(cone_replay, tmp_path, capsys)
     assert "seen_hit" in header and [r.split()[:2] for r in rows] == [["V8", "1:0"], ["V8", "3:0.4"]]
 
 
-@pytest.mark.parametrize("text", ["3", "0:0", "1:0.5", "3:-1", "3:3.2", "x:y"])
+@pytest.mark.parametrize("text", ["3", "0:0", "3:-1", "3:3.2", "x:y"])
 def test_cone_replay_refuses_bad_cones(cone_replay, text):
     import argparse
 
     with pytest.raises(argparse.ArgumentTypeError, match="cone"):
         cone_replay.parse_cone(text)
+
+
+def test_cone_replay_reads_one_ray_as_the_single_rays_whatever_the_aperture(cone_replay):
+    assert cone_replay.parse_cone("1:0.5") == cone_replay.BASELINE == (1, 0.0)

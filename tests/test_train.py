@@ -367,7 +367,7 @@ def test_multirun_sweep_is_a_parent_run_with_children(tmp_path, fbcl_cli):
 
 def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tmp_path, monkeypatch):
     """robot.train_sensor_*: every training world casts the training cone, every validation and
-    final-pass world the robot's own (experiment=blind_arc/train_ray's 1 ray against 3)."""
+    final-pass world the robot's own (the defaults' middle ray against the cone's 3 rays)."""
     from fbcl.world import arena
 
     monkeypatch.chdir(tmp_path)
@@ -379,6 +379,6 @@ def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tm
         original(self, robot, spec, layout, num_robots, seed)
 
     monkeypatch.setattr(arena.World, "__init__", spy)
-    result = train(smoke_cfg(tmp_path, "experiment=[smoke,blind_arc/train_ray]"))
+    result = train(smoke_cfg(tmp_path))
     assert result.rounds == 3
     assert rays_by_layout == {"T": {1}, "V": {3}}

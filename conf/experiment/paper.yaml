@@ -28,3 +28,8 @@ mutation:
   sigma_x: 0.1                 # printed σ_x² = 0.1 m², read as a std (see conf/mutation/paper.yaml)
   sigma_y: 0.1
   sigma_r: 0.01
+robot:                         # the paper's sensor: one ray per sensor (Webots' e-puck), in training and at validation
+  sensor_rays: 1
+  sensor_aperture: 0.0
+  train_sensor_rays: null
+  train_sensor_aperture: null

@@ -7,14 +7,18 @@ axle_length: 0.052      # m, wheel separation
 sensor_angles: [-0.30, -0.80, -1.57, -2.64, 2.64, 1.57, 0.80, 0.30]
 sensor_range: 0.04      # m, each ray runs this far outward from the body surface
 # Each sensor's cone: sensor_rays rays (count) at even angles across sensor_aperture (rad, full
-# angle, in [0, π); > 0 needs sensor_rays >= 2); a reading is the cone's nearest hit.
-sensor_rays: 1          # rays per sensor; 1 = one ray along the sensor's direction, the model trained so far
-sensor_aperture: 0.0    # rad, cone's full angle; 0 until a cone is chosen by measurement (benchmarks/cone_replay.py)
-# The sensor the training worlds simulate, when it is not the robot's own (an option,
-# experiment=blind_arc/train_ray): null keeps sensor_rays / sensor_aperture. Validation and the
-# final pass always read the robot's own sensor above.
-train_sensor_rays: null      # rays per sensor in training; null = sensor_rays
-train_sensor_aperture: null  # rad, the training cone's full angle; null = sensor_aperture
+# angle, in [0, π); unused with one ray); a reading is the cone's nearest hit. The default, chosen
+# by measurement (docs/results.md, "the blind arc"): the robot senses 3-ray cones over the 0.77 rad
+# gap between the rays at ±0.80 and ±1.57 rad, and training simulates each cone's middle ray.
+# robot.sensor_rays=1 is the paper's single ray everywhere (Webots' e-puck casts one ray per sensor).
+sensor_rays: 3          # rays per sensor, as validation and the final pass read them (1 = the sensor's own direction)
+sensor_aperture: 0.77   # rad, the cone's full angle: the arc between neighbouring rays, where corners were missed
+# The sensor the training worlds simulate, when it is not the robot's own (null keeps
+# sensor_rays / sensor_aperture). A cone's nearest hit is never farther than its middle ray's, so
+# the robot sees all that the network learned from no later than in training, and the corners
+# between the rays besides; it measured better than training with the whole cone (docs/results.md).
+train_sensor_rays: 1        # rays per sensor in training; null = sensor_rays
+train_sensor_aperture: 0.0  # rad, the training cone's full angle; null = sensor_aperture
 sensor_height: 0.02     # m above the floor
 body_height: 0.05       # m (Bullet body only; the robot is a kinematic disc)
 # The six actions of the paper's Table 1, in index order. Either body velocities

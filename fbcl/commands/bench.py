@@ -58,12 +58,13 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     for key in ("steps", "repeats"):
         if int(cfg.bench[key]) < 1:
             raise ConfigError(f"bench.{key}: {cfg.bench[key]} must be >= 1")
-    from fbcl.benchmarks import bench_env
+    from fbcl.benchmarks import bench_env, training_specs
     from fbcl.layouts.suite import resolve_layout_ref
     from fbcl.runtime import set_torch_threads
 
     set_torch_threads(cfg.torch_threads)
     layout = resolve_layout_ref(str(cfg.bench.obstacles))
+    sensor = training_specs(cfg, layout)[0]  # the training worlds' cone, which bench_env times
     rows = [
         bench_env(
             cfg, layout, n, int(cfg.bench.steps), int(cfg.bench.warmup), int(cfg.bench.repeats), seed=int(cfg.seed)
@@ -85,10 +86,16 @@ def run(cfg: DictConfig, verb: str | None = None) -> dict[str, Any]:
     ]
     show(
         f"fbcl bench env: layout {layout.name} ({len(layout.obstacles)} obstacles), "
-        f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}"
+        f"{cfg.bench.steps} steps x best of {cfg.bench.repeats}, the training worlds' sensor: "
+        f"{sensor.sensor_rays} ray(s) over {sensor.sensor_aperture:g} rad"
     )
     show(format_table(table, ["robots", "rays/step", "robot_steps/s", "floor/s", "of_floor", "x_vs_N=1", "step_ms"]))
-    payload = {"layout": layout.name, "machine": machine(), "results": [r.to_dict() for r in rows]}
+    payload = {
+        "layout": layout.name,
+        "sensor": {"rays": sensor.sensor_rays, "aperture": sensor.sensor_aperture},
+        "machine": machine(),
+        "results": [r.to_dict() for r in rows],
+    }
     if out is not None:
         write_json(out, payload)
     return payload

@@ -29,30 +29,27 @@ class RobotConfig:
     sensor_angles: list[float] = field(default_factory=list)  # rad from heading, CCW +, ps0..ps7
     sensor_range: float = 0.04  # m, ray length from the body surface; reading when nothing is hit
     sensor_height: float = 0.02  # m above the floor, where rays are cast
+    # The schema's sensor is the paper's single ray; conf/robot/epuck.yaml sets the adopted cone. A
+    # config hash names the keys that differ from the schema, so these stay as the stored runs'.
     sensor_rays: int = 1  # rays per sensor, spread evenly over the cone (1 = the sensor's own direction)
-    sensor_aperture: float = 0.0  # rad, the cone's full angle, in [0, π); > 0 needs sensor_rays >= 2
-    # The sensor the training worlds simulate when it is not the robot's own (an option,
-    # experiment=blind_arc/train_ray); None keeps sensor_rays / sensor_aperture. Validation and the
-    # final pass always read the robot's own sensor.
+    sensor_aperture: float = 0.0  # rad, the cone's full angle, in [0, π); unused with one ray
+    # The sensor the training worlds simulate when it is not the robot's own; None keeps
+    # sensor_rays / sensor_aperture. Validation and the final pass always read the robot's own.
     train_sensor_rays: int | None = None  # rays per sensor in the training worlds
     train_sensor_aperture: float | None = None  # rad, the training cone's full angle
     body_height: float = 0.05  # m, only for the Bullet body (robots are kinematic discs)
     actions: list[ActionConfig] = field(default_factory=list)  # in index order
 
 
-def check_sensor_cone(rays: Any, aperture: Any, key: str = "robot.sensor") -> None:
-    """Refuse a sensor cone other than ``{key}_rays`` an integer >= 1 and ``{key}_aperture`` in
-    [0, π), with an aperture > 0 only for two rays or more; the error names the key and the value.
+def check_sensor_cone(rays: Any, aperture: Any, key: str = "robot.sensor") -> tuple[int, float]:
+    """The cone ``({key}_rays, {key}_aperture)`` as (int, float), refused unless the rays are an
+    integer >= 1 and the aperture lies in [0, π); the error names the key and the value. One ray is
+    the sensor's own direction whatever the aperture, so it comes back as aperture 0: that keeps
+    ``robot.sensor_rays=1`` the single-ray model one override away from a default cone.
     ``key`` is ``robot.sensor`` for the robot's own cone, ``robot.train_sensor`` for training's."""
     rays_key, aperture_key = f"{key}_rays", f"{key}_aperture"
     if isinstance(rays, bool) or not isinstance(rays, Integral) or int(rays) < 1:
         raise ConfigError(f"{rays_key}: {rays!r} must be an integer >= 1 (rays per sensor)")
     if isinstance(aperture, bool) or not isinstance(aperture, Real) or not 0.0 <= float(aperture) < math.pi:
-        raise ConfigError(f"{aperture_key}: {aperture!r} must lie in [0, π) (rad, the cone's full angle; 0 = one ray)")
-    if float(aperture) > 0 and int(rays) < 2:
-        rays_name, aperture_name = rays_key.rpartition(".")[2], aperture_key.rpartition(".")[2]
-        raise ConfigError(
-            f"{aperture_key}: {aperture!r} with {rays_key}={rays}: "
-            f"{aperture_name} needs {rays_name} >= 2 (one ray is the sensor's own direction; "
-            f"set {aperture_name}=0 or {rays_name} >= 2)"
-        )
+        raise ConfigError(f"{aperture_key}: {aperture!r} must lie in [0, π) (rad, the cone's full angle)")
+    return int(rays), float(aperture) if int(rays) > 1 else 0.0

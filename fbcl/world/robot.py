@@ -89,7 +89,7 @@ class RobotSpec:
         for key, value in (("diameter", diameter), ("axle_length", axle), ("sensor_range", float(cfg.sensor_range))):
             if not value > 0:
                 raise ConfigError(f"robot.{key}: {value} must be > 0 (metres)")
-        check_sensor_cone(cfg.sensor_rays, cfg.sensor_aperture)
+        rays, aperture = check_sensor_cone(cfg.sensor_rays, cfg.sensor_aperture)
         if not cfg.actions:
             raise ConfigError("robot.actions: the robot needs at least one action")
         names, speeds = [], []
@@ -120,8 +120,8 @@ class RobotSpec:
             body_height=float(cfg.body_height),
             action_names=tuple(names),
             wheel_speeds=np.asarray(speeds, dtype=np.float64),
-            sensor_rays=int(cfg.sensor_rays),
-            sensor_aperture=float(cfg.sensor_aperture),
+            sensor_rays=rays,
+            sensor_aperture=aperture,
         )
 
 
@@ -218,8 +218,8 @@ def training_robot(robot: RobotSpec, cfg: Any) -> RobotSpec:
         return robot
     rays = robot.sensor_rays if rays is None else rays
     aperture = robot.sensor_aperture if aperture is None else aperture
-    check_sensor_cone(rays, aperture, key="robot.train_sensor")
-    return replace(robot, sensor_rays=int(rays), sensor_aperture=float(aperture))
+    rays, aperture = check_sensor_cone(rays, aperture, key="robot.train_sensor")
+    return replace(robot, sensor_rays=rays, sensor_aperture=aperture)
 
 
 def specs_from_config(cfg: Any, layout: Any = None) -> tuple[RobotSpec, WorldSpec]:

@@ -6,12 +6,13 @@
 #      0.77 rad (the gap between the rays at ±0.80 and ±1.57 rad) in training and validation
 #      (blind_arc/cone3), the defaults (train_ray: that cone read at validation while the training
 #      worlds simulate its middle ray), and last a 5-ray cone over 1.0 rad (blind_arc/cone5);
-#   2. three further levers on the defaults: half of the robots in rectangle layouts from round 1,
-#      an EMA of the weights against the flicker between rounds, and a reward penalty near
-#      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml). They run
-#      before the 5-ray cone: the verdict needs levers measured.
+#   2. four further levers on the defaults: half of the robots in rectangle layouts from round 1,
+#      an EMA of the weights against the flicker between rounds, a turn hysteresis of greedy play
+#      against the immobile episodes that failed the default's later validations, and a reward
+#      penalty near obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml).
+#      They run before the 5-ray cone: the verdict needs levers measured.
 # Stage names are the MLflow stage tags of the runs already stored; finished jobs are found by
-# their config hash with `reuse=config` and not run again. About 9 h on 2 cores, one job at a
+# their config hash with `reuse=config` and not run again. About 12 h on 2 cores, one job at a
 # time; killed, the same command continues.
 #   fbcl pipeline run pipelines/blind_arc.yaml reuse=config
 name: blind_arc
@@ -42,6 +43,12 @@ stages:
     # before the clearance: on the defaults the flicker after the scored round held every seed
     overrides: [experiment=ablation/ema]        # validate an EMA of the weights (0.999 per update)
     sweep: {seed: "${seeds}"}
+  cone_hysteresis:
+    command: train
+    # before the clearance: after the scored round the default's validations failed by immobile
+    # episodes (dithering turns), not collisions
+    overrides: [experiment=blind_arc/hysteresis]
+    sweep: {seed: "${seeds}"}
   cone_clearance:
     command: train
     overrides: [experiment=blind_arc/clearance]
@@ -54,5 +61,5 @@ stages:
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_clearance, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, cone_clearance, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

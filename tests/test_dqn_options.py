@@ -298,7 +298,6 @@ def test_bad_options_are_refused(override, message):
         "agent.dueling=true",
         "agent.rehearsal_fraction=0.25",
         "agent.eps_spread=3",
-        "agent.turn_hysteresis=0.2",
         "agent.target_update=soft",
     ],
 )

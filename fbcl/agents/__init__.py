@@ -19,7 +19,16 @@ if TYPE_CHECKING:
         policy_from_config,
     )
 
-__all__ = ["ApfPolicy", "ConstantPolicy", "FrameStack", "Policy", "RandomPolicy", "policy_config", "policy_from_config"]
+__all__ = [
+    "ApfPolicy",
+    "ConstantPolicy",
+    "FrameStack",
+    "Policy",
+    "RandomPolicy",
+    "StatefulPolicy",
+    "policy_config",
+    "policy_from_config",
+]
 
 _HOME = {name: "fbcl.agents.policy" for name in __all__} | {"ApfPolicy": "fbcl.agents.apf"}
 

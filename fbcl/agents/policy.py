@@ -28,11 +28,26 @@ class Policy(Protocol):
     """``act`` maps (n, frames * obs_dim) float32 stacks to (n,) int64 action indices, in the
     order of ``RobotSpec.action_names`` (FF, SF, TR, TL, OR, OL). Greedy or not is the policy's
     business: a validation policy wrapping a DQN acts greedily. A policy may declare ``frames``
-    (states per stack it expects); runners default to STACK_FRAMES (3)."""
+    (states per stack it expects); runners default to STACK_FRAMES (3). A policy with memory
+    per robot is also a :class:`StatefulPolicy`."""
 
     name: str
 
     def act(self, observation_stack: np.ndarray) -> np.ndarray: ...
+
+
+@runtime_checkable
+class StatefulPolicy(Protocol):
+    """A policy that remembers each robot's past while ``stateful`` is true (the DQN with
+    ``agent.turn_hysteresis``): ``reset(num_robots)`` before a batch of episodes, one per robot,
+    and ``act`` given the indices of the robots whose stacks it gets."""
+
+    name: str
+    stateful: bool
+
+    def reset(self, num_robots: int) -> None: ...
+
+    def act(self, observation_stack: np.ndarray, robots: np.ndarray | None = None) -> np.ndarray: ...
 
 
 def policy_frames(policy: Any) -> int:
@@ -129,6 +144,15 @@ def check_policy_config(pcfg: PolicyConfig) -> None:
                 f"policy.path: {pcfg.path!r} is not a file (give a checkpoint file or "
                 f"an MLflow artifact URI runs:/RUN_ID/PATH)"
             )
+        if pcfg.turn_hysteresis is not None:
+            from fbcl.config.agent import check_turn_hysteresis
+
+            check_turn_hysteresis(pcfg.turn_hysteresis, "policy.turn_hysteresis")
+    elif pcfg.turn_hysteresis is not None:
+        raise ConfigError(
+            f"policy.turn_hysteresis: {pcfg.turn_hysteresis!r} is a policy=checkpoint setting, "
+            f"not one of policy={pcfg.kind}"
+        )
     if pcfg.kind == "apf":
         from fbcl.agents.apf import check_apf_config
 
@@ -153,8 +177,14 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
         assert pcfg.path is not None  # check_policy_config refused a checkpoint policy without one
         device = pcfg.device or str(cfg.device)
         policy = load_greedy_policy(
-            pcfg.path, robot.stack_dim, robot.n_actions, device=device, cfg=cfg
-        )  # cfg: the tracking URI for runs:/
+            pcfg.path,
+            robot.stack_dim,
+            robot.n_actions,
+            device=device,
+            cfg=cfg,  # the tracking URI for runs:/
+            turn_hysteresis=pcfg.turn_hysteresis,
+            turn_direction=robot.turn_direction,
+        )
     if pcfg.name:
         policy.name = pcfg.name
     if not isinstance(policy, Policy):

@@ -78,6 +78,7 @@ POLICY_FIELD_KIND = {
     "apf": "apf",
     "path": "checkpoint",
     "device": "checkpoint",
+    "turn_hysteresis": "checkpoint",
     "seed": "random",
 }
 

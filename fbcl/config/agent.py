@@ -27,6 +27,10 @@ class AgentConfig:
     double_dqn: bool = True  # action chosen by the online net, valued by the target net
     n_step: int = 5  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
     ema_decay: float = 0.0  # per optimizer step; validation plays this EMA of the online weights (0 = the online net)
+    # Q units (rewards × reward_scale): greedy play (validation, the final pass) keeps turning the
+    # way its last action turned while that action's Q is within this of the best one's, when the
+    # best turns the other way; against dithering TR/TL in front of an obstacle. 0 = plain argmax.
+    turn_hysteresis: float = 0.0
     advantage_learning: float = 0.9  # α of advantage learning's action-gap term, in [0, 1); 0 = plain DQN
     loss: str = "l2"  # one of LOSSES
     grad_clip: float = 10.0  # max gradient norm (0 = off)
@@ -88,7 +92,15 @@ def check_agent_config(agent: AgentConfig) -> None:
         raise ConfigError(f"agent.kind: {agent.kind!r}; allowed: ['dqn']")
     if int(agent.warmup_frames) < 0:
         raise ConfigError(f"agent.warmup_frames: {agent.warmup_frames} must be >= 0")
+    check_turn_hysteresis(agent.turn_hysteresis, "agent.turn_hysteresis")
     for key in ("ema_decay", "advantage_learning"):  # options that 0 turns off
         value = float(getattr(agent, key))
         if not (math.isfinite(value) and 0.0 <= value < 1.0):
             raise ConfigError(f"agent.{key}: {value} must lie in [0, 1) (0 = off)")
+
+
+def check_turn_hysteresis(value: object, key: str) -> float:
+    """A turn-hysteresis margin (Q units) as a float, refused unless a finite number >= 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
+        raise ConfigError(f"{key}: {value!r} must be a number >= 0 (Q units; 0 = plain argmax)")
+    return float(value)

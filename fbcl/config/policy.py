@@ -40,5 +40,8 @@ class PolicyConfig:
     name: str | None = None  # label in results and tables; default: the policy's own name
     path: str | None = None  # kind=checkpoint: a checkpoint file or runs:/RUN_ID/PATH
     device: str | None = None  # kind=checkpoint: torch device; default the top-level `device`
+    # kind=checkpoint: the greedy policy's turn hysteresis, Q units (agent.turn_hysteresis);
+    # null = the checkpoint's own agent.turn_hysteresis (0 for checkpoints from before it)
+    turn_hysteresis: float | None = None
     seed: int | None = None  # kind=random: action seed; default the run `seed`
     apf: ApfConfig | None = None  # kind=apf: controller parameters (conf/policy/apf.yaml)

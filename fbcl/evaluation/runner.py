@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterator, Sequence
 import numpy as np
 from omegaconf import DictConfig
 
-from fbcl.agents.policy import FrameStack, Policy, policy_frames
+from fbcl.agents.policy import FrameStack, Policy, StatefulPolicy, policy_frames
 from fbcl.config.validation import nonempty_suite
 from fbcl.errors import ConfigError
 from fbcl.evaluation.results import LayoutResult, SuiteResult
@@ -58,11 +58,14 @@ def play(
     obs = world.reset(idx, starts)
     stack = FrameStack(n, obs.shape[1], policy_frames(policy))
     stack.reset(idx, obs)
+    memory = policy if isinstance(policy, StatefulPolicy) and policy.stateful else None
+    if memory is not None:  # one episode per robot: forget the last batch's
+        memory.reset(n)
     yield 0, idx, None, None, None
     active, t, limit = idx, 0, world.spec.max_steps
     while active.size:
         stacks = stack.get(active)
-        actions = np.asarray(policy.act(stacks))
+        actions = np.asarray(policy.act(stacks) if memory is None else memory.act(stacks, active))
         if actions.shape != (active.size,):
             raise ValueError(
                 f"policy {policy.name!r}: act() returned shape {actions.shape} for "

@@ -178,11 +178,15 @@ class CurriculumTrainer:
             should_stop=out_of_budget,
         )
 
+    def _greedy(self) -> GreedyPolicy:
+        """The policy validation and the final pass play (agent.turn_hysteresis reads the robot's turns)."""
+        return self.agent.greedy(self.setup.robot.turn_direction)
+
     def _validate_in_order(self) -> list[dict[str, Any]]:
         layouts = [self.suite_by_name[name] for name in self.controller.validation_order()]
         result = evaluate_suite(
             self.cfg,
-            self.agent.greedy(),
+            self._greedy(),
             layouts=layouts,
             stop_at_first_failure=self.controller.p_success,
             keep_trajectories=False,
@@ -299,15 +303,19 @@ class CurriculumTrainer:
         final_round = self._final_round()
         last = last_mean = None
         if final_round == last_round:
-            final_path, policy = self.state.agent_path, self.agent.greedy()
+            final_path, policy = self.state.agent_path, self._greedy()
         else:
             # A budget ended the run after the network had drifted from its furthest-validated
             # round: score that round's network, and the last one beside it (last/...).
             final_path = self.state.best_path
             policy = load_greedy_policy(
-                str(final_path), self.agent.obs_dim, self.agent.n_actions, device=str(self.cfg.device)
+                str(final_path),
+                self.agent.obs_dim,
+                self.agent.n_actions,
+                device=str(self.cfg.device),
+                turn_direction=self.setup.robot.turn_direction,
             )
-            last_result = self._final_pass(self.agent.greedy(), "last", last_round)
+            last_result = self._final_pass(self._greedy(), "last", last_round)
             last = last_result.success_rates()
             last_mean = _mean(last)
             self.publish.copy(self.state.agent_path, "model", "last.pt")

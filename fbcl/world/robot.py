@@ -63,6 +63,13 @@ class RobotSpec:
         return len(self.action_names)
 
     @property
+    def turn_direction(self) -> np.ndarray:
+        """(n_actions,) int64: +1 for an action that turns the robot counter-clockwise (left), −1
+        clockwise (right), 0 straight, read from the wheel speeds (OR drives only the right wheel,
+        so it turns left)."""
+        return np.sign(self.wheel_speeds[:, 1] - self.wheel_speeds[:, 0]).astype(np.int64)
+
+    @property
     def state_dim(self) -> int:
         """Values in one state s_t = [d, θ, ps0..ps7]: goal distance, bearing, one per sensor."""
         return 2 + self.n_sensors

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictSequential
@@ -176,8 +177,10 @@ class DQNAgent:
         """What validation and checkpoints' greedy policies play (the EMA when agent.ema_decay > 0)."""
         return self.q_network if self.ema_network is None else self.ema_network
 
-    def greedy(self) -> GreedyPolicy:
-        return GreedyPolicy(self.scored_network, self.device)
+    def greedy(self, turn_direction: np.ndarray | None = None) -> GreedyPolicy:
+        """What validation plays; ``turn_direction`` (``RobotSpec.turn_direction``) is needed when
+        agent.turn_hysteresis > 0."""
+        return GreedyPolicy(self.scored_network, self.device, self.cfg.turn_hysteresis, turn_direction=turn_direction)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network
@@ -65,11 +66,20 @@ def load_checkpoint(path_or_uri: str, obs_dim: int, n_actions: int, cfg: Any = N
 
 
 def load_greedy_policy(
-    path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu", cfg: Any = None
+    path_or_uri: str,
+    obs_dim: int,
+    n_actions: int,
+    device: str = "cpu",
+    cfg: Any = None,
+    *,
+    turn_hysteresis: float | None = None,
+    turn_direction: np.ndarray | None = None,
 ) -> GreedyPolicy:
     """The greedy policy of a checkpoint, refusing one whose observation or action sizes differ.
 
     ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
+    ``turn_hysteresis`` (Q units) overrides the checkpoint's own ``agent.turn_hysteresis`` (0 for
+    checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``.
     """
     state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
     agent_cfg = state["agent_cfg"]
@@ -80,6 +90,11 @@ def load_greedy_policy(
     )
     network.load_state_dict(weights)
     network.eval().to(device)
-    policy = GreedyPolicy(network, device)
+    margin = float(agent_cfg.get("turn_hysteresis", 0.0)) if turn_hysteresis is None else float(turn_hysteresis)
+    if margin > 0 and turn_direction is None:
+        raise ConfigError(
+            f"policy.path {str(path_or_uri)!r}: a turn hysteresis of {margin} needs the robot's turn directions"
+        )
+    policy = GreedyPolicy(network, device, margin, turn_direction=turn_direction)
     policy.name = f"dqn:{path_or_uri}"
     return policy

@@ -47,15 +47,52 @@ def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation:
 
 
 class GreedyPolicy:
-    """argmax_a Q(s, a) on numpy observation stacks: what validation plays (fbcl.agents.Policy)."""
+    """argmax_a Q(s, a) on numpy observation stacks: what validation plays (fbcl.agents.Policy).
+
+    With ``turn_hysteresis`` > 0 (Q units, ``agent.turn_hysteresis``) it is stateful
+    (``stateful``, ``reset``, ``act(stack, robots)``): a robot whose last action turned one way keeps
+    that action while the best action turns the other way and the kept one's Q is within the margin
+    of the best's. ``turn_direction`` (``RobotSpec.turn_direction``) says which way each action turns.
+    """
 
     name = "dqn"
 
-    def __init__(self, q_network: nn.Module, device: torch.device | str = "cpu") -> None:
+    def __init__(
+        self,
+        q_network: nn.Module,
+        device: torch.device | str = "cpu",
+        turn_hysteresis: float = 0.0,
+        turn_direction: np.ndarray | None = None,
+    ) -> None:
         self.q_network = q_network
         self.device = torch.device(device)
+        self.turn_hysteresis = float(turn_hysteresis)
+        self.stateful = self.turn_hysteresis > 0.0
+        if self.stateful and turn_direction is None:
+            raise ValueError("GreedyPolicy: turn_hysteresis > 0 needs turn_direction (RobotSpec.turn_direction)")
+        self.turn_direction = None if turn_direction is None else np.asarray(turn_direction, dtype=np.int64)
+        self._last = np.full(0, -1, dtype=np.int64)  # per robot: its last action, -1 before its first
+
+    def reset(self, num_robots: int) -> None:
+        """Forget every robot's last action (before a batch of new episodes)."""
+        self._last = np.full(int(num_robots), -1, dtype=np.int64)
 
     @torch.no_grad()
-    def act(self, observation_stack: np.ndarray) -> np.ndarray:
+    def act(self, observation_stack: np.ndarray, robots: np.ndarray | None = None) -> np.ndarray:
+        """Actions for a batch of stacks; ``robots`` (their indices since ``reset``) lets the
+        hysteresis remember each robot's last action. Without them it is a plain argmax."""
         x = torch.as_tensor(np.asarray(observation_stack, dtype=np.float32), device=self.device)
-        return self.q_network(x).argmax(dim=-1).cpu().numpy().astype(np.int64)
+        q = self.q_network(x)
+        best = q.argmax(dim=-1).cpu().numpy().astype(np.int64)
+        if not self.stateful or robots is None:
+            return best
+        assert self.turn_direction is not None  # checked in __init__
+        q_np = q.cpu().numpy()
+        last = self._last[robots]
+        rows = np.arange(len(best))
+        last_turn = self.turn_direction[np.maximum(last, 0)]
+        reverses = (last >= 0) & (last_turn != 0) & (self.turn_direction[best] == -last_turn)
+        near_tie = q_np[rows, np.maximum(last, 0)] >= q_np[rows, best] - self.turn_hysteresis
+        actions = np.where(reverses & near_tie, last, best)
+        self._last[robots] = actions
+        return actions

@@ -95,7 +95,7 @@ def test_checkpoint_policy_goes_through_load_greedy_policy(monkeypatch, tmp_path
     ckpt.write_bytes(b"not really a checkpoint")
     calls = []
 
-    def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu", cfg=None):
+    def load_greedy_policy(path_or_uri: str, obs_dim: int, n_actions: int, device: str = "cpu", cfg=None, **_):
         calls.append((path_or_uri, device, n_actions))
         return ConstantPolicy(3, name="fake-dqn")
 

@@ -156,8 +156,7 @@ def test_bad_margins_are_refused_naming_the_key(tmp_path, overrides, key):
 def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_path, monkeypatch):
     """A real smoke run: validation and both final passes (the furthest round's checkpoint,
     reloaded, and the last network) play the hysteresis."""
-    from fbcl.commands.train import train
-    from fbcl.training import loop
+    from fbcl.training import loop, train
 
     monkeypatch.chdir(tmp_path)
     margins: list[float] = []

@@ -122,5 +122,7 @@ def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, 
     scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
     agent_cfg = OmegaConf.to_object(cfg.agent)
     assert isinstance(agent_cfg, AgentConfig)  # cfg.agent is typed by the schema
-    agent = DQNAgent(agent_cfg, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale)
+    agent = DQNAgent(
+        agent_cfg, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale, turn_direction=robot.turn_direction
+    )
     return robot, world_spec, agent

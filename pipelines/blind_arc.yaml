@@ -6,13 +6,15 @@
 #      0.77 rad (the gap between the rays at ±0.80 and ±1.57 rad) in training and validation
 #      (blind_arc/cone3), the defaults (train_ray: that cone read at validation while the training
 #      worlds simulate its middle ray), and last a 5-ray cone over 1.0 rad (blind_arc/cone5);
-#   2. four further levers on the defaults: half of the robots in rectangle layouts from round 1,
-#      an EMA of the weights against the flicker between rounds, a turn hysteresis of greedy play
-#      against the immobile episodes that failed the default's later validations, and a reward
-#      penalty near obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml).
-#      They run before the 5-ray cone: the verdict needs levers measured.
+#   2. levers on that default: half of the robots in rectangle layouts from round 1, an EMA of
+#      the weights against the flicker between rounds, and a turn hysteresis of greedy play against
+#      the immobile episodes that failed the later validations (agent.turn_hysteresis, the default
+#      since session 15; `agent.turn_hysteresis=0` pins the stages measured before it);
+#   3. on the defaults with the hysteresis: rectangles in training again (they turned the corner
+#      collisions into immobile episodes, which the hysteresis removes), a reward penalty near
+#      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml), the 5-ray cone.
 # Stage names are the MLflow stage tags of the runs already stored; finished jobs are found by
-# their config hash with `reuse=config` and not run again. About 12 h on 2 cores, one job at a
+# their config hash with `reuse=config` and not run again. About 13 h on 2 cores, one job at a
 # time; killed, the same command continues.
 #   fbcl pipeline run pipelines/blind_arc.yaml reuse=config
 name: blind_arc
@@ -24,30 +26,33 @@ launcher: basic         # one job at a time: a wall budget trains fewer frames w
 stages:
   one_ray:
     command: train
-    overrides: [experiment=blind_arc/one_ray]   # the paper's single ray, in training and validation
+    # the paper's robot: a single ray, in training and validation, and greedy play a plain argmax
+    overrides: [experiment=blind_arc/one_ray, agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone3:
     command: train
-    overrides: [experiment=blind_arc/cone3]
+    overrides: [experiment=blind_arc/cone3, agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   train_ray:
-    command: train   # the defaults: the robot reads the 3-ray cone, the training worlds its middle ray
+    command: train   # the defaults of sessions 13-14: the robot reads the 3-ray cone, the training worlds its middle ray
+    overrides: [agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
-    # a quarter of the robots (the preset's 0.25) was not enough in session 8: half
-    overrides: [experiment=ablation/extra_layouts, curriculum.extra_fraction=0.5]
+    # half of the robots (a quarter was not enough in session 8)
+    overrides: [experiment=ablation/extra_layouts, agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone_ema:
     command: train
     # before the clearance: on the defaults the flicker after the scored round held every seed
-    overrides: [experiment=ablation/ema]        # validate an EMA of the weights (0.999 per update)
+    overrides: [experiment=ablation/ema, agent.turn_hysteresis=0]  # validate an EMA of the weights (0.999 per update)
     sweep: {seed: "${seeds}"}
   cone_hysteresis:
+    command: train   # the defaults: the cone read at validation and a turn hysteresis of 0.2 in greedy play
+    sweep: {seed: "${seeds}"}
+  hysteresis_rectangles:
     command: train
-    # before the clearance: after the scored round the default's validations failed by immobile
-    # episodes (dithering turns), not collisions
-    overrides: [experiment=blind_arc/hysteresis]
+    overrides: [experiment=ablation/extra_layouts]
     sweep: {seed: "${seeds}"}
   cone_clearance:
     command: train
@@ -61,5 +66,5 @@ stages:
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, cone_clearance, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, hysteresis_rectangles, cone_clearance, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

@@ -3,9 +3,10 @@
 #   fbcl pipeline run pipelines/paper_table4.yaml             (about 3.5 h on 2 cores with the basic launcher)
 #   fbcl pipeline run pipelines/paper_table4.yaml --dry-run   (the plan: jobs and which are done)
 #   fbcl pipeline run pipelines/paper_table4.yaml 'stages.proposed.sweep.seed=[0]'
-# Every job reads the default robot: 3-ray IR cones at validation, the middle ray in training. The
-# paper's single ray per sensor, as session 11's table (reuse=config finds jobs a store already holds):
-#   fbcl pipeline run pipelines/paper_table4.yaml 'overrides=[experiment=blind_arc/one_ray]' reuse=config
+# Every job reads the default robot: 3-ray IR cones at validation, the middle ray in training, and
+# greedy play keeps a turn on a near tie (agent.turn_hysteresis). The paper's single ray per sensor
+# and plain argmax, as session 11's table (reuse=config finds jobs a store already holds):
+#   fbcl pipeline run pipelines/paper_table4.yaml 'overrides=[experiment=blind_arc/one_ray,agent.turn_hysteresis=0]' reuse=config
 # Killed, the same command continues: finished jobs are skipped, an unfinished train resumes.
 # The table lands in outputs/pipelines/paper_table4/ (table4.md, table4.csv, table4.png) and on
 # the pipeline's MLflow run.

@@ -10,13 +10,15 @@ from omegaconf import OmegaConf
 from fbcl.agents.dqn import DQNAgent, load_greedy_policy, observation_scale
 from fbcl.config.loader import load_config
 from fbcl.errors import ConfigError
+from fbcl.world import RobotSpec
 
 
 @pytest.fixture
 def agent():
     cfg = load_config(["experiment=smoke"])
     torch.manual_seed(0)
-    return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8))
+    turns = RobotSpec.from_config(cfg.robot).turn_direction
+    return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8), turn_direction=turns)
 
 
 def test_round_trip_gives_the_same_greedy_actions(agent, tmp_path):
@@ -25,6 +27,9 @@ def test_round_trip_gives_the_same_greedy_actions(agent, tmp_path):
     policy = load_greedy_policy(str(path), 30, 6)
     obs = np.random.default_rng(0).uniform(0, 1, (50, 30)).astype(np.float32)
     assert np.array_equal(policy.act(obs), agent.greedy().act(obs))
+    # the checkpoint carries the default margin and the robot's turn directions that it needs
+    assert policy.stateful and policy.turn_hysteresis == 0.2
+    assert policy.turn_direction is not None and policy.turn_direction.tolist() == [0, 0, -1, 1, 1, -1]
 
 
 def test_full_state_restores_optimizer_counters_and_rng(agent, tmp_path):

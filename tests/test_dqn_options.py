@@ -15,6 +15,7 @@ from fbcl.agents.dqn.data import NStepAccumulator, random_transitions
 from fbcl.config.loader import load_config
 from fbcl.envs import STACK_KEY
 from fbcl.errors import ConfigError
+from fbcl.world import RobotSpec
 
 GAMMA = 0.9
 SCALE = observation_scale(2.83, 0.04, 8)
@@ -23,7 +24,8 @@ SCALE = observation_scale(2.83, 0.04, 8)
 def make_agent(*overrides: str) -> DQNAgent:
     """A DQNAgent for the 30-value e-puck stack and 6 actions, on the smoke profile plus ``overrides``."""
     cfg = load_config(["experiment=smoke", *overrides])
-    return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, SCALE)
+    turns = RobotSpec.from_config(cfg.robot).turn_direction
+    return DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, SCALE, turn_direction=turns)
 
 
 def collector_batch(

@@ -14,6 +14,7 @@ from fbcl.config.loader import load_config
 from fbcl.evaluation.runner import evaluate_layout
 from fbcl.layouts.suite import resolve_layout_ref
 from fbcl.training.collect import train_round
+from fbcl.world import RobotSpec
 
 pytestmark = pytest.mark.slow  # learning takes seconds of training
 
@@ -44,7 +45,11 @@ def test_dqn_learns_to_reach_the_goal():
         layout = resolve_layout_ref("t1")
         world = make_world(cfg, layout, num_robots=16)
         agent = DQNAgent(
-            OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(world.spec.max_goal_distance, 0.04, 8)
+            OmegaConf.to_object(cfg.agent),
+            30,
+            6,
+            observation_scale(world.spec.max_goal_distance, 0.04, 8),
+            turn_direction=RobotSpec.from_config(cfg.robot).turn_direction,  # greedy play's turn hysteresis
         )
         stats = train_round(agent, world, 16_000, seed=0)
         assert stats.frames == 16_000 and stats.updates > 3000

@@ -1,6 +1,7 @@
 """The greedy policy's turn hysteresis (agent.turn_hysteresis, policy.turn_hysteresis): which way
 each action turns, the rule on hand-made Q values, its per-robot memory in validation, checkpoints,
-the final pass of a real run, and the refused values."""
+the final pass of a real run, the default and the stored runs the pipelines still find, and the
+refused values."""
 
 from __future__ import annotations
 
@@ -129,9 +130,47 @@ def test_checkpoints_carry_the_margin_and_policy_turn_hysteresis_overrides_it(tm
 
 
 def test_the_agent_plays_its_margin_in_validation():
-    assert _agent().greedy(DIRECTIONS).turn_hysteresis == 0.0
-    policy = _agent("agent.turn_hysteresis=0.2").greedy(DIRECTIONS)
-    assert policy.stateful and policy.turn_hysteresis == 0.2
+    assert _agent("agent.turn_hysteresis=0").greedy(DIRECTIONS).turn_hysteresis == 0.0
+    assert not _agent("agent.turn_hysteresis=0").greedy(DIRECTIONS).stateful
+    policy = _agent("agent.turn_hysteresis=0.3").greedy(DIRECTIONS)
+    assert policy.stateful and policy.turn_hysteresis == 0.3
+
+
+def test_the_default_keeps_a_turn_and_the_paper_plays_a_plain_argmax():
+    assert load_config([]).agent.turn_hysteresis == 0.2
+    assert load_config(["experiment=smoke"]).agent.turn_hysteresis == 0.2
+    assert load_config(["experiment=paper"]).agent.turn_hysteresis == 0.0
+    assert load_config(["agent=paper"]).agent.turn_hysteresis == 0.0
+
+
+# config_hash of each stage's seed-0 run in the store the measurements of docs/results.md were made
+# in: the stages measured before the hysteresis became the default pin agent.turn_hysteresis=0, and
+# the stage that measured the hysteresis is now the defaults.
+STORED_SEED0_HASHES = {
+    "one_ray": "802e2102ea85df21",  # paper_table4's `proposed` jobs of session 11 (91269744)
+    "cone3": "458462141b564b1b",  # dabcc3fd
+    "train_ray": "f753401d2d94d387",  # d6c98ee3: the defaults of sessions 13 and 14
+    "cone_rectangles": "2d855a9d99a3159a",  # a560d448
+    "cone_ema": "a7729e3fb6b03e73",  # d34d9d7b
+    "cone_hysteresis": "49fc7c716999d786",  # 9ae82f41: the hysteresis, now the defaults
+}
+
+
+def test_blind_arc_stages_keep_the_config_hash_of_their_stored_runs(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from fbcl.pipeline import load_pipeline
+    from fbcl.pipeline.runner import run_pipeline
+    from fbcl.tracking.params import hash_of, resolved_container
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
+    spec = load_pipeline(Path(__file__).resolve().parents[1] / "pipelines" / "blind_arc.yaml")
+    plan = run_pipeline(spec, dry_run=True)
+    hashes = {stage: plan.jobs[stage][0].config_hash for stage in STORED_SEED0_HASHES}
+    assert hashes == STORED_SEED0_HASHES
+    assert [job.label for job in plan.jobs["train_ray"]] == ["seed=0", "seed=1", "seed=2"]
+    assert hash_of(resolved_container(load_config(["seed=0"]))) == STORED_SEED0_HASHES["cone_hysteresis"]
 
 
 @pytest.mark.parametrize(
@@ -154,8 +193,8 @@ def test_bad_margins_are_refused_naming_the_key(tmp_path, overrides, key):
 
 
 def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_path, monkeypatch):
-    """A real smoke run: validation and both final passes (the furthest round's checkpoint,
-    reloaded, and the last network) play the hysteresis."""
+    """A real smoke run on the default margin: validation and both final passes (the furthest
+    round's checkpoint, reloaded, and the last network) play the hysteresis."""
     from fbcl.training import loop, train
 
     monkeypatch.chdir(tmp_path)
@@ -172,7 +211,6 @@ def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_p
             "experiment=smoke",
             "torch_threads=1",
             f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-            "agent.turn_hysteresis=0.2",
         ]
     )
     result = train(cfg)

@@ -13,6 +13,11 @@ target_update_interval: 500 # C: optimizer steps between hard target copies
 double_dqn: true            # the online net picks the bootstrap action, the target net values it
 n_step: 5                   # steps per return before bootstrapping (γ^n on the bootstrap); 1 learned slowest
 ema_decay: 0.0              # per optimizer step: validation plays an EMA of the online weights; 0 = the online net
+# Greedy play (validation, the final pass) keeps its last turn when the best action turns the other
+# way and the kept turn's Q is within this margin of the best's: against dithering TR/TL in front
+# of an obstacle, which ended the later validations as immobile episodes. Q units (rewards x
+# reward_scale); 0 = plain argmax (the paper's). Training's ε-greedy collection ignores it.
+turn_hysteresis: 0.2
 # Advantage learning α (Bellemare et al. 2016): targets − α·(max_b Q'(s,b) − Q'(s,a)) widen the
 # gaps between actions, which at 0.1 s per step are a few hundredths of a Q value and flip with
 # noise; 0 = plain DQN. Works together with world.reward.immobile.

@@ -15,6 +15,7 @@ double_dqn: false           # Eq. (3) is the plain DQN target
 n_step: 1
 advantage_learning: 0.0     # Eq. (3): no action-gap term
 ema_decay: 0.0
+turn_hysteresis: 0.0         # Q units: the paper's greedy policy is a plain argmax
 num_robots: 32
 frames_per_batch: 128
 updates_per_batch: 32

@@ -29,7 +29,8 @@ class AgentConfig:
     ema_decay: float = 0.0  # per optimizer step; validation plays this EMA of the online weights (0 = the online net)
     # Q units (rewards × reward_scale): greedy play (validation, the final pass) keeps turning the
     # way its last action turned while that action's Q is within this of the best one's, when the
-    # best turns the other way; against dithering TR/TL in front of an obstacle. 0 = plain argmax.
+    # best turns the other way; against dithering TR/TL in front of an obstacle. 0 = plain argmax
+    # (the paper's; conf/agent/dqn.yaml's default is 0.2, so runs made without it keep their hash).
     turn_hysteresis: float = 0.0
     advantage_learning: float = 0.9  # α of advantage learning's action-gap term, in [0, 1); 0 = plain DQN
     loss: str = "l2"  # one of LOSSES

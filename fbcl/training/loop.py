@@ -93,7 +93,12 @@ class CurriculumTrainer:
         robot = setup.robot
         scale = observation_scale(setup.world.max_goal_distance, robot.sensor_range, robot.n_sensors)
         self.agent = DQNAgent(
-            setup.agent, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale, device=str(cfg.device)
+            setup.agent,
+            obs_dim=robot.stack_dim,
+            n_actions=robot.n_actions,
+            scale=scale,
+            device=str(cfg.device),
+            turn_direction=robot.turn_direction,
         )
         if setup.train_robot is not robot:
             log.info(
@@ -180,7 +185,7 @@ class CurriculumTrainer:
 
     def _greedy(self) -> GreedyPolicy:
         """The policy validation and the final pass play (agent.turn_hysteresis reads the robot's turns)."""
-        return self.agent.greedy(self.setup.robot.turn_direction)
+        return self.agent.greedy()  # the agent holds the validated robot's turn directions
 
     def _validate_in_order(self) -> list[dict[str, Any]]:
         layouts = [self.suite_by_name[name] for name in self.controller.validation_order()]

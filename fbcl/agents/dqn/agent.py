@@ -52,11 +52,20 @@ class DQNAgent:
     """
 
     def __init__(
-        self, cfg: AgentConfig, obs_dim: int, n_actions: int, scale: torch.Tensor, device: str = "cpu"
+        self,
+        cfg: AgentConfig,
+        obs_dim: int,
+        n_actions: int,
+        scale: torch.Tensor,
+        device: str = "cpu",
+        turn_direction: np.ndarray | None = None,
     ) -> None:
         check_agent_config(cfg)
         self.cfg = cfg
         self.obs_dim, self.n_actions = obs_dim, n_actions
+        # which way each action turns (RobotSpec.turn_direction): the turn hysteresis of greedy play
+        # needs it, and checkpoints carry it so that a saved network plays as it was validated
+        self.turn_direction = None if turn_direction is None else np.asarray(turn_direction, dtype=np.int64)
         self.device = torch.device(device)
         self.q_network = build_q_network(obs_dim, n_actions, list(cfg.hidden), cfg.activation, scale).to(self.device)
         spec = Categorical(n_actions, device=self.device)
@@ -178,9 +187,10 @@ class DQNAgent:
         return self.q_network if self.ema_network is None else self.ema_network
 
     def greedy(self, turn_direction: np.ndarray | None = None) -> GreedyPolicy:
-        """What validation plays; ``turn_direction`` (``RobotSpec.turn_direction``) is needed when
-        agent.turn_hysteresis > 0."""
-        return GreedyPolicy(self.scored_network, self.device, self.cfg.turn_hysteresis, turn_direction=turn_direction)
+        """What validation plays; ``turn_direction`` (``RobotSpec.turn_direction``, default the
+        agent's own) is needed when agent.turn_hysteresis > 0."""
+        directions = self.turn_direction if turn_direction is None else turn_direction
+        return GreedyPolicy(self.scored_network, self.device, self.cfg.turn_hysteresis, turn_direction=directions)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
@@ -190,6 +200,7 @@ class DQNAgent:
             "obs_dim": self.obs_dim,
             "n_actions": self.n_actions,
             "agent_cfg": dataclasses.asdict(self.cfg),
+            "turn_direction": None if self.turn_direction is None else self.turn_direction.tolist(),
             "q_network": self.q_network.state_dict(),
             # what a checkpoint's greedy policy plays; the online network unless agent.ema_decay > 0
             "greedy_network": self.scored_network.state_dict(),

@@ -2,8 +2,9 @@
 artifact URI (``runs:/RUN_ID/PATH``).
 
 A checkpoint is ``DQNAgent.state_dict()`` saved with ``torch.save`` (plain tensors and containers,
-loaded with ``weights_only=True``): format tag, network sizes, the agent config, the online and
-greedy networks' weights, loss (online + target), optimizer, counters and RNG.
+loaded with ``weights_only=True``): format tag, network sizes, the agent config, the actions' turn
+directions (for greedy play's turn hysteresis), the online and greedy networks' weights, loss
+(online + target), optimizer, counters and RNG.
 """
 
 from __future__ import annotations
@@ -79,7 +80,8 @@ def load_greedy_policy(
 
     ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
     ``turn_hysteresis`` (Q units) overrides the checkpoint's own ``agent.turn_hysteresis`` (0 for
-    checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``.
+    checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``, which
+    checkpoints since session 15 carry (given, it replaces theirs).
     """
     state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
     agent_cfg = state["agent_cfg"]
@@ -91,6 +93,8 @@ def load_greedy_policy(
     network.load_state_dict(weights)
     network.eval().to(device)
     margin = float(agent_cfg.get("turn_hysteresis", 0.0)) if turn_hysteresis is None else float(turn_hysteresis)
+    if turn_direction is None and state.get("turn_direction") is not None:
+        turn_direction = np.asarray(state["turn_direction"], dtype=np.int64)
     if margin > 0 and turn_direction is None:
         raise ConfigError(
             f"policy.path {str(path_or_uri)!r}: a turn hysteresis of {margin} needs the robot's turn directions"

@@ -32,6 +32,12 @@ def test_round_trip_gives_the_same_greedy_actions(agent, tmp_path):
     assert policy.turn_direction is not None and policy.turn_direction.tolist() == [0, 0, -1, 1, 1, -1]
 
 
+def test_turn_directions_are_one_per_action():
+    cfg = load_config(["experiment=smoke"])
+    with pytest.raises(ValueError, match="one per action"):
+        DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8), turn_direction=[0, 1])
+
+
 def test_full_state_restores_optimizer_counters_and_rng(agent, tmp_path):
     agent.counters.frames, agent.counters.updates = 1234, 56
     agent.exploration.eps.fill_(0.37)

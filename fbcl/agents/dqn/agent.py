@@ -66,6 +66,10 @@ class DQNAgent:
         # which way each action turns (RobotSpec.turn_direction): the turn hysteresis of greedy play
         # needs it, and checkpoints carry it so that a saved network plays as it was validated
         self.turn_direction = None if turn_direction is None else np.asarray(turn_direction, dtype=np.int64)
+        if self.turn_direction is not None and self.turn_direction.shape != (n_actions,):
+            raise ValueError(
+                f"DQNAgent: turn_direction has shape {self.turn_direction.shape}, not one per action ({n_actions})"
+            )
         self.device = torch.device(device)
         self.q_network = build_q_network(obs_dim, n_actions, list(cfg.hidden), cfg.activation, scale).to(self.device)
         spec = Categorical(n_actions, device=self.device)

@@ -80,8 +80,8 @@ def load_greedy_policy(
 
     ``cfg`` (optional) supplies the tracking URI for ``runs:/`` URIs (``logger.tracking_uri``).
     ``turn_hysteresis`` (Q units) overrides the checkpoint's own ``agent.turn_hysteresis`` (0 for
-    checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``, which
-    checkpoints since session 15 carry (given, it replaces theirs).
+    checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``, which the
+    checkpoint of an agent built with them carries (given here, it replaces the checkpoint's).
     """
     state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
     agent_cfg = state["agent_cfg"]

@@ -318,6 +318,7 @@ class CurriculumTrainer:
                 self.agent.obs_dim,
                 self.agent.n_actions,
                 device=str(self.cfg.device),
+                # given, not read from the file: a resumed run's best checkpoint may predate them
                 turn_direction=self.setup.robot.turn_direction,
             )
             last_result = self._final_pass(self._greedy(), "last", last_round)

@@ -93,8 +93,8 @@ def load_greedy_policy(
     network.load_state_dict(weights)
     network.eval().to(device)
     margin = float(agent_cfg.get("turn_hysteresis", 0.0)) if turn_hysteresis is None else float(turn_hysteresis)
-    if turn_direction is None and state.get("turn_direction") is not None:
-        turn_direction = np.asarray(state["turn_direction"], dtype=np.int64)
+    if turn_direction is None:
+        turn_direction = state.get("turn_direction")  # None in checkpoints saved without them
     if margin > 0 and turn_direction is None:
         raise ConfigError(
             f"policy.path {str(path_or_uri)!r}: a turn hysteresis of {margin} needs the robot's turn directions"

@@ -112,17 +112,14 @@ def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, 
     the training worlds' sensor)."""
     from omegaconf import OmegaConf
 
-    from fbcl.agents.dqn import DQNAgent, observation_scale
+    from fbcl.agents.dqn import DQNAgent
     from fbcl.config.agent import AgentConfig
     from fbcl.runtime import set_torch_threads
 
     set_torch_threads(cfg.torch_threads)
     torch.manual_seed(int(cfg.seed))
     robot, world_spec = training_specs(cfg, layout)
-    scale = observation_scale(world_spec.max_goal_distance, robot.sensor_range, robot.n_sensors)
     agent_cfg = OmegaConf.to_object(cfg.agent)
     assert isinstance(agent_cfg, AgentConfig)  # cfg.agent is typed by the schema
-    agent = DQNAgent(
-        agent_cfg, obs_dim=robot.stack_dim, n_actions=robot.n_actions, scale=scale, turn_direction=robot.turn_direction
-    )
+    agent = DQNAgent.for_robot(agent_cfg, robot, world_spec.max_goal_distance)
     return robot, world_spec, agent

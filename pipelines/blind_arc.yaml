@@ -11,7 +11,8 @@
 #      the immobile episodes that failed the later validations (agent.turn_hysteresis, the default
 #      since session 15; `agent.turn_hysteresis=0` pins the stages measured before it);
 #   3. on the defaults with the hysteresis: rectangles in training again (they turned the corner
-#      collisions into immobile episodes, which the hysteresis removes), a reward penalty near
+#      collisions into immobile episodes, which the hysteresis removes), then with 8 states per
+#      network input against the in-place turning cycle that was left, a reward penalty near
 #      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml), the 5-ray cone.
 # Stage names are the MLflow stage tags of the runs already stored; finished jobs are found by
 # their config hash with `reuse=config` and not run again. About 13 h on 2 cores, one job at a
@@ -54,6 +55,11 @@ stages:
     command: train
     overrides: [experiment=ablation/extra_layouts]
     sweep: {seed: "${seeds}"}
+  stack_rectangles:
+    command: train
+    # 8 states per network input against the in-place TR/TL cycle, with the rectangles
+    overrides: [experiment=blind_arc/stack_rectangles]
+    sweep: {seed: "${seeds}"}
   cone_clearance:
     command: train
     overrides: [experiment=blind_arc/clearance]
@@ -66,5 +72,5 @@ stages:
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, hysteresis_rectangles, cone_clearance, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, hysteresis_rectangles, stack_rectangles, cone_clearance, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

@@ -12,6 +12,7 @@ replay_size: 200000         # transitions kept (1.25 rounds)
 target_update_interval: 500 # C: optimizer steps between hard target copies
 double_dqn: true            # the online net picks the bootstrap action, the target net values it
 n_step: 5                   # steps per return before bootstrapping (γ^n on the bootstrap); 1 learned slowest
+frame_stack: 3              # states per network input, oldest first (0.1 s apart); the paper's 3
 ema_decay: 0.0              # per optimizer step: validation plays an EMA of the online weights; 0 = the online net
 # Greedy play (validation, the final pass) keeps its last turn when the best action turns the other
 # way and the kept turn's Q is within this margin of the best's: against dithering TR/TL in front

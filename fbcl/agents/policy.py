@@ -178,12 +178,13 @@ def policy_from_config(cfg: DictConfig, robot: RobotSpec | None = None) -> Polic
         device = pcfg.device or str(cfg.device)
         policy = load_greedy_policy(
             pcfg.path,
-            robot.stack_dim,
+            None,  # stacks of robot.state_dim states, as many as the checkpoint's agent.frame_stack
             robot.n_actions,
             device=device,
             cfg=cfg,  # the tracking URI for runs:/
             turn_hysteresis=pcfg.turn_hysteresis,
             turn_direction=robot.turn_direction,
+            state_dim=robot.state_dim,
         )
     if pcfg.name:
         policy.name = pcfg.name

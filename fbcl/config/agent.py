@@ -26,6 +26,9 @@ class AgentConfig:
     target_update_interval: int = 500  # C: optimizer steps between hard target copies
     double_dqn: bool = True  # action chosen by the online net, valued by the target net
     n_step: int = 5  # steps summed in each return before bootstrapping (γ^n on the bootstrap)
+    # states s_t = [d, θ, ps0..ps7] per network input, oldest first (the paper stacks 3; 0.1 s each).
+    # A checkpoint carries it, so validation stacks what the network was trained on.
+    frame_stack: int = 3
     ema_decay: float = 0.0  # per optimizer step; validation plays this EMA of the online weights (0 = the online net)
     # Q units (rewards × reward_scale): greedy play (validation, the final pass) keeps turning the
     # way its last action turned while that action's Q is within this of the best one's, when the
@@ -58,6 +61,7 @@ _POSITIVE_INTS = (
     "eps_anneal_frames",
     "n_step",
     "lr_anneal_frames",
+    "frame_stack",
 )
 
 

@@ -116,16 +116,20 @@ class EpuckEnv(EnvBase):
 
 
 def stacked_env(
-    world: World | WorldGroup, device: str | torch.device = "cpu", episode_reward: bool = False
+    world: World | WorldGroup,
+    device: str | torch.device = "cpu",
+    episode_reward: bool = False,
+    frames: int = STACK_FRAMES,
 ) -> TransformedEnv:
-    """The env the policy sees: the base env plus a STACK_FRAMES-state stack ([s_{t-2}, s_{t-1}, s_t],
-    30 values for the e-puck) under STACK_KEY; with ``episode_reward`` also each robot's running
-    return under EPISODE_REWARD_KEY (RewardSum), as training logs it.
+    """The env the policy sees: the base env plus a stack of the last ``frames`` states
+    (agent.frame_stack; the paper's 3 give [s_{t-2}, s_{t-1}, s_t], 30 values for the e-puck) under
+    STACK_KEY; with ``episode_reward`` also each robot's running return under EPISODE_REWARD_KEY
+    (RewardSum), as training logs it.
 
     At a reset the stack is padded with copies of the first observation (CatFrames' "same" padding);
     fbcl.agents.policy.FrameStack does the same for validation, so both feed the network alike.
     """
-    transforms = [CatFrames(N=STACK_FRAMES, dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])]
+    transforms = [CatFrames(N=int(frames), dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])]
     if episode_reward:
         transforms.append(RewardSum(in_keys=["reward"], out_keys=[EPISODE_REWARD_KEY]))
     return TransformedEnv(EpuckEnv(world, device=device), Compose(*transforms))

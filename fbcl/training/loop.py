@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig
 
-from fbcl.agents.dqn import DQNAgent, GreedyPolicy, load_greedy_policy, observation_scale
+from fbcl.agents.dqn import DQNAgent, GreedyPolicy, load_greedy_policy
 from fbcl.curriculum import CurriculumController, Decision, derive_layout_seed, furthest_round
 from fbcl.curriculum.controller import TrainingLayout
 from fbcl.evaluation import evaluate_suite
@@ -91,15 +91,7 @@ class CurriculumTrainer:
         )
         torch.manual_seed(self.seed)  # the network's initial weights
         robot = setup.robot
-        scale = observation_scale(setup.world.max_goal_distance, robot.sensor_range, robot.n_sensors)
-        self.agent = DQNAgent(
-            setup.agent,
-            obs_dim=robot.stack_dim,
-            n_actions=robot.n_actions,
-            scale=scale,
-            device=str(cfg.device),
-            turn_direction=robot.turn_direction,
-        )
+        self.agent = DQNAgent.for_robot(setup.agent, robot, setup.world.max_goal_distance, device=str(cfg.device))
         if setup.train_robot is not robot:
             log.info(
                 "training worlds read %s per sensor; validation and the final pass read the robot's %s",

@@ -27,10 +27,11 @@ from torchrl.objectives import HardUpdate
 
 from fbcl.agents.dqn.checkpoint import CHECKPOINT_FORMAT, check_compatible
 from fbcl.agents.dqn.data import TRANSITION_KEYS, NStepAccumulator, new_replay
-from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network
+from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network, observation_scale
 from fbcl.agents.dqn.objectives import FusedDQNLoss
 from fbcl.config.agent import AgentConfig, check_agent_config
 from fbcl.envs import STACK_KEY
+from fbcl.world.robot import RobotSpec
 
 log = logging.getLogger(__name__)
 
@@ -63,6 +64,8 @@ class DQNAgent:
         check_agent_config(cfg)
         self.cfg = cfg
         self.obs_dim, self.n_actions = obs_dim, n_actions
+        if obs_dim % cfg.frame_stack:
+            raise ValueError(f"DQNAgent: obs_dim {obs_dim} is not agent.frame_stack ({cfg.frame_stack}) states")
         # which way each action turns (RobotSpec.turn_direction): the turn hysteresis of greedy play
         # needs it, and checkpoints carry it so that a saved network plays as it was validated
         self.turn_direction = None if turn_direction is None else np.asarray(turn_direction, dtype=np.int64)
@@ -95,6 +98,21 @@ class DQNAgent:
             self.ema_network = copy.deepcopy(self.q_network).requires_grad_(False)
         self.replay = new_replay(cfg.replay_size, self.device)
         self.counters = Counters()
+
+    @classmethod
+    def for_robot(cls, cfg: AgentConfig, robot: RobotSpec, max_goal_distance: float, device: str = "cpu") -> DQNAgent:
+        """An agent for ``robot``: inputs of agent.frame_stack states, scaled by the arena's
+        largest goal distance (m) and the sensor range, and the robot's turn directions."""
+        frames = cfg.frame_stack
+        scale = observation_scale(max_goal_distance, robot.sensor_range, robot.n_sensors, frames)
+        return cls(
+            cfg,
+            obs_dim=frames * robot.state_dim,
+            n_actions=robot.n_actions,
+            scale=scale,
+            device=device,
+            turn_direction=robot.turn_direction,
+        )
 
     # ------------------------------------------------------------------ exploration
     @property
@@ -194,7 +212,13 @@ class DQNAgent:
         """What validation plays; ``turn_direction`` (``RobotSpec.turn_direction``, default the
         agent's own) is needed when agent.turn_hysteresis > 0."""
         directions = self.turn_direction if turn_direction is None else turn_direction
-        return GreedyPolicy(self.scored_network, self.device, self.cfg.turn_hysteresis, turn_direction=directions)
+        return GreedyPolicy(
+            self.scored_network,
+            self.device,
+            self.cfg.turn_hysteresis,
+            turn_direction=directions,
+            frames=self.cfg.frame_stack,
+        )
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:

@@ -17,15 +17,29 @@ import torch
 
 from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network
 from fbcl.errors import ConfigError
+from fbcl.world.robot import STACK_FRAMES
 
 CHECKPOINT_FORMAT = "fbcl-dqn-1"
 
 
-def check_compatible(state: Any, obs_dim: int, n_actions: int, source: str) -> None:
-    """A clear error unless ``state`` is an fbcl DQN checkpoint for this observation/action size."""
+def checkpoint_frames(state: dict[str, Any]) -> int:
+    """States per input stack of a checkpoint's network (agent.frame_stack; 3 before the option)."""
+    return int(state["agent_cfg"].get("frame_stack", STACK_FRAMES))
+
+
+def check_compatible(
+    state: Any, obs_dim: int | None, n_actions: int, source: str, state_dim: int | None = None
+) -> None:
+    """A clear error unless ``state`` is an fbcl DQN checkpoint for this observation/action size:
+    ``obs_dim`` values per input, or with ``obs_dim=None`` stacks of ``state_dim``-value states, as
+    many as the checkpoint's agent.frame_stack."""
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         found = state.get("format") if isinstance(state, dict) else None
         raise ConfigError(f"{source}: not an fbcl DQN checkpoint (format {found!r}, expected {CHECKPOINT_FORMAT!r})")
+    if obs_dim is None:
+        if state_dim is None:
+            raise ValueError("check_compatible: give obs_dim or state_dim")
+        obs_dim = state_dim * checkpoint_frames(state)
     if int(state["obs_dim"]) != obs_dim or int(state["n_actions"]) != n_actions:
         raise ConfigError(
             f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
@@ -53,7 +67,9 @@ def local_checkpoint(path_or_uri: str | None, cfg: Any = None) -> Path:
     return path
 
 
-def load_checkpoint(path_or_uri: str, obs_dim: int, n_actions: int, cfg: Any = None) -> dict[str, Any]:
+def load_checkpoint(
+    path_or_uri: str, obs_dim: int | None, n_actions: int, cfg: Any = None, state_dim: int | None = None
+) -> dict[str, Any]:
     path = local_checkpoint(path_or_uri, cfg)
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
@@ -62,19 +78,20 @@ def load_checkpoint(path_or_uri: str, obs_dim: int, n_actions: int, cfg: Any = N
         raise ConfigError(
             f"policy.path: {str(path_or_uri)!r} is not a loadable checkpoint ({exc.__class__.__name__}: {first})"
         ) from None
-    check_compatible(state, obs_dim, n_actions, source=f"policy.path {str(path_or_uri)!r}")
+    check_compatible(state, obs_dim, n_actions, source=f"policy.path {str(path_or_uri)!r}", state_dim=state_dim)
     return state
 
 
 def load_greedy_policy(
     path_or_uri: str,
-    obs_dim: int,
+    obs_dim: int | None,
     n_actions: int,
     device: str = "cpu",
     cfg: Any = None,
     *,
     turn_hysteresis: float | None = None,
     turn_direction: np.ndarray | None = None,
+    state_dim: int | None = None,
 ) -> GreedyPolicy:
     """The greedy policy of a checkpoint, refusing one whose observation or action sizes differ.
 
@@ -82,13 +99,15 @@ def load_greedy_policy(
     ``turn_hysteresis`` (Q units) overrides the checkpoint's own ``agent.turn_hysteresis`` (0 for
     checkpoints from before it); a margin > 0 needs the robot's ``turn_direction``, which the
     checkpoint of an agent built with them carries (given here, it replaces the checkpoint's).
+    ``obs_dim=None`` with ``state_dim`` (``RobotSpec.state_dim``) takes the checkpoint's own
+    agent.frame_stack, and the policy stacks that many states.
     """
-    state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg)
+    state = load_checkpoint(path_or_uri, obs_dim, n_actions, cfg, state_dim=state_dim)
     agent_cfg = state["agent_cfg"]
     # checkpoints from before the EMA option hold only the online network, which is what they played
     weights = state["greedy_network"] if "greedy_network" in state else state["q_network"]
     network = build_q_network(
-        obs_dim, n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"], weights["0.scale"]
+        int(state["obs_dim"]), n_actions, list(agent_cfg["hidden"]), agent_cfg["activation"], weights["0.scale"]
     )
     network.load_state_dict(weights)
     network.eval().to(device)
@@ -99,6 +118,6 @@ def load_greedy_policy(
         raise ConfigError(
             f"policy.path {str(path_or_uri)!r}: a turn hysteresis of {margin} needs the robot's turn directions"
         )
-    policy = GreedyPolicy(network, device, margin, turn_direction=turn_direction)
+    policy = GreedyPolicy(network, device, margin, turn_direction=turn_direction, frames=checkpoint_frames(state))
     policy.name = f"dqn:{path_or_uri}"
     return policy

@@ -32,10 +32,12 @@ class ObservationScale(nn.Module):
         return x * self.scale
 
 
-def observation_scale(max_goal_distance: float, sensor_range: float, n_sensors: int) -> torch.Tensor:
-    """Per-feature scales of a stack of STACK_FRAMES states [d, θ, ps0..ps7]."""
+def observation_scale(
+    max_goal_distance: float, sensor_range: float, n_sensors: int, frames: int = STACK_FRAMES
+) -> torch.Tensor:
+    """Per-feature scales of a stack of ``frames`` states [d, θ, ps0..ps7] (agent.frame_stack)."""
     one = [1.0 / max_goal_distance, 1.0 / math.pi] + [1.0 / sensor_range] * n_sensors
-    return torch.tensor(one * STACK_FRAMES)
+    return torch.tensor(one * int(frames))
 
 
 def build_q_network(obs_dim: int, n_actions: int, hidden: list[int], activation: str, scale: torch.Tensor) -> nn.Module:
@@ -63,8 +65,10 @@ class GreedyPolicy:
         device: torch.device | str = "cpu",
         turn_hysteresis: float = 0.0,
         turn_direction: np.ndarray | None = None,
+        frames: int = STACK_FRAMES,
     ) -> None:
         self.q_network = q_network
+        self.frames = int(frames)  # states per input stack (agent.frame_stack); runners build stacks of this
         self.device = torch.device(device)
         self.turn_hysteresis = float(turn_hysteresis)
         self.stateful = self.turn_hysteresis > 0.0

@@ -57,7 +57,7 @@ stages:
     sweep: {seed: "${seeds}"}
   stack_rectangles:
     command: train
-    # 8 states per network input against the in-place TR/TL cycle, with the rectangles
+    # 8 states per network input against the in-place TR/TL cycle, with the rectangles (not adopted)
     overrides: [experiment=blind_arc/stack_rectangles]
     sweep: {seed: "${seeds}"}
   cone_clearance:

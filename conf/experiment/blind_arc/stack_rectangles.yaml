@@ -1,5 +1,5 @@
 # @package _global_
-# Candidate, not yet adopted: a network that sees 8 states (0.8 s) instead of the paper's 3, with
+# Measured and not adopted (docs/results.md, session 16): a network that sees 8 states (0.8 s) instead of the paper's 3, with
 # half of the robots in rectangle layouts from round 1 (experiment=ablation/extra_layouts). The
 # rectangles removed the defaults' corner collisions on 2 seeds of 3, and the third seed failed V9
 # turning in place, 3-4 TR then 3-4 TL over and over (docs/results.md, session 15): a cycle of 6-8

@@ -17,7 +17,8 @@ from fbcl.config.robot import check_sensor_cone
 from fbcl.errors import ConfigError
 
 STACK_FRAMES = 3
-"""States per policy input: the policy sees three consecutive states s_{t-2}, s_{t-1}, s_t (paper V-A)."""
+"""States per policy input by default: three consecutive states s_{t-2}, s_{t-1}, s_t (paper V-A);
+a DQN's own count is agent.frame_stack, which its checkpoint carries."""
 
 OUTCOMES = ("none", "goal", "collision", "timeout", "immobile")
 """Episode outcome codes, in the order of their integer ids (0 = still running)."""
@@ -73,11 +74,6 @@ class RobotSpec:
     def state_dim(self) -> int:
         """Values in one state s_t = [d, θ, ps0..ps7]: goal distance, bearing, one per sensor."""
         return 2 + self.n_sensors
-
-    @property
-    def stack_dim(self) -> int:
-        """Values in the policy's input: STACK_FRAMES states (30 for the e-puck)."""
-        return STACK_FRAMES * self.state_dim
 
     def action_index(self, names: Sequence[str], key: str = "actions") -> np.ndarray:
         """Action names to indices, with an error naming the bad entry and the allowed names."""

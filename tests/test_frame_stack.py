@@ -9,11 +9,10 @@ from omegaconf import OmegaConf
 from torchrl.envs.utils import check_env_specs
 
 from fbcl.agents.dqn import DQNAgent, load_greedy_policy
-from fbcl.agents.policy import FrameStack, policy_from_config
+from fbcl.agents.policy import policy_from_config
 from fbcl.commands.common import make_world
 from fbcl.config.loader import load_config
 from fbcl.envs import STACK_KEY, stacked_env
-from fbcl.envs.epuck import OBSERVATION_KEY
 from fbcl.errors import ConfigError
 from fbcl.training import train
 from fbcl.training.checks import check_train_config
@@ -37,20 +36,12 @@ def test_a_stack_that_is_not_a_whole_number_fails_at_compose(value):
         load_config([f"agent.frame_stack={value}"])
 
 
-def test_the_env_declares_and_fills_a_stack_of_any_length(base_cfg):
+def test_the_env_declares_a_stack_of_any_length(base_cfg):
+    # that validation's numpy stack fills as CatFrames does: tests/test_evaluation_framestack.py
     env = stacked_env(make_world(base_cfg, num_robots=4), frames=8)
     try:
         check_env_specs(env, seed=0)
         assert env.observation_spec[STACK_KEY].shape == (4, 80)
-        td = env.reset()
-        stack = FrameStack(4, obs_dim=10, frames=8)
-        stack.reset(np.arange(4), td[OBSERVATION_KEY].numpy())
-        for action in ([3, 2, 1, 1], [1, 1, 3, 2], [2, 3, 1, 3]):  # slow moves: nobody finishes
-            td["action"] = torch.tensor(action)
-            td = env.step(td)["next"]
-            stack.push(np.arange(4), td[OBSERVATION_KEY].numpy())
-            # validation's numpy stack is what training's CatFrames feeds the network
-            assert np.array_equal(stack.get(), td[STACK_KEY].numpy())
     finally:
         env.close()
 

@@ -111,6 +111,13 @@ def cfg(**kw):
             ["curriculum.rounds_per_layout", "0", ">= 1"],
         ),
         (dict(restart_exploration="yes"), SUITE, None, ["curriculum.restart_exploration", "'yes'"]),
+        (dict(restart_after=0), SUITE, None, ["curriculum.restart_after", "0", ">= 1"]),
+        (
+            dict(kind="fixed", layouts=["t1"], restart_after=5),
+            SUITE,
+            None,
+            ["curriculum.restart_after", "kind=feedback", "'fixed'"],
+        ),
         (dict(initial=""), SUITE, None, ["curriculum.initial"]),
     ],
 )

@@ -260,6 +260,7 @@ RECORD_TYPES = {
     "next_training_env": (str, type(None)),
     "layout": (dict, type(None)),
     "reason": str,
+    "attempt": int,
 }
 
 
@@ -269,6 +270,7 @@ def test_record_schema_every_action():
         ({}, [rates(0.5), rates(1.0, 0.5), rates(0.5), rates(1, 1, 1, 1)]),
         (dict(kind="fixed", layouts=FIXED), [rates(0.5)]),
         (dict(max_rounds=1), [rates(0.5)]),
+        (dict(restart_after=1), [rates(0.5)]),
     ]:
         decisions += run_script(make(**cfg), script)
     assert {d.action for d in decisions} == set(ACTIONS)
@@ -306,6 +308,7 @@ def test_record_example():
         "next_training_env": "T2",
         "layout": {"parent": "V1", "seed": derive_layout_seed(3, 1), "path": "curriculum/layouts/T2.yaml"},
         "reason": d.reason,
+        "attempt": 1,
     }
 
 
@@ -444,7 +447,13 @@ RESUME_SCRIPT = [
 
 
 @pytest.mark.parametrize(
-    "cfg", [{}, dict(kind="fixed", layouts=FIXED, rounds_per_layout=2), dict(kind="single", layouts=["t2"])]
+    "cfg",
+    [
+        {},
+        dict(kind="fixed", layouts=FIXED, rounds_per_layout=2),
+        dict(kind="single", layouts=["t2"]),
+        dict(restart_after=2),
+    ],
 )
 def test_state_dict_resume_is_identical(cfg):
     whole = [d.to_record() for d in run_script(make(**cfg), RESUME_SCRIPT)]
@@ -518,3 +527,61 @@ def test_validation_progress_counts_passes_in_order_then_the_first_failure(valid
 )
 def test_furthest_round(rounds, expected):
     assert furthest_round(rounds, 0.99) == expected
+
+
+# -- restarts (curriculum.restart_after) ---------------------------------------------------------
+
+
+def test_restart_after_starts_over_in_t1_and_numbers_new_layouts_on():
+    ctrl = make(restart_after=2, n_train=2)
+    script = [rates(0.5), rates(1.0, 0.5), rates(0.5), rates(1.0, 0.5), rates(1.0, 1.0, 0.5), rates(1, 1, 1, 1)]
+    decisions = run_script(ctrl, script)
+    assert [(d.action, d.training_env, d.next_training_env, d.attempt) for d in decisions] == [
+        ("new_env", "T1", "T2", 1),
+        ("restart", "T2", "T1", 1),  # 2 rounds of attempt 1 without passing everything
+        ("new_env", "T1", "T3", 2),  # V1 "never passed" by the fresh network: a new layout, not a retrain
+        ("restart", "T3", "T1", 2),
+        # attempt 3's second layout is the run's fourth but the attempt's second: n_train=2 allows it
+        ("new_env", "T1", "T4", 3),
+        ("done", "T4", None, 3),  # done at the attempt's second round: done beats a restart
+    ]
+    assert [d.id_train for d in decisions] == [1, 2, 1, 3, 1, 4]
+    assert "restart_after=2" in decisions[1].reason and "attempt 2" in decisions[1].reason
+    assert [t.name for t in ctrl.training_layouts] == ["T1", "T2", "T3", "T4"]
+    assert ctrl.attempt == 3 and ctrl.is_finished
+
+
+def test_restart_clears_what_the_attempt_passed():
+    ctrl = make(restart_after=2)
+    ctrl.decide(rates(1.0, 0.5), 1, 1)
+    ctrl.attach_layout("layouts/T2.yaml")
+    assert ctrl.decide(rates(0.5), 2, 2).action == "restart"  # V1 passed before: a retrain, but the attempt is over
+    assert ctrl.passed_before == () and ctrl.current_training_env == "T1"
+
+
+def test_n_train_counts_the_layouts_of_one_attempt():
+    ctrl = make(restart_after=3, n_train=2)
+    ctrl.decide(rates(0.5), 1, 1)
+    ctrl.attach_layout("layouts/T2.yaml")
+    d = ctrl.decide(rates(1.0, 0.5), 2, 2)
+    assert d.action == "budget" and "n_train=2" in d.reason  # T3 would be the attempt's third
+
+
+def test_budget_beats_a_restart():
+    ctrl = make(restart_after=1, max_wall_s=5.0)
+    d = ctrl.decide(rates(0.5), 1, 6.0)
+    assert d.action == "budget" and "otherwise restart" in d.reason
+
+
+def test_state_saved_before_restarts_loads_as_one_attempt():
+    ctrl = make()
+    run_script(ctrl, [rates(0.5), rates(1.0, 0.5)])
+    state = ctrl.state_dict()
+    for key in ("current", "attempt", "attempt_start_round", "attempt_layouts"):
+        del state[key]
+    for record in state["decisions"]:
+        del record["attempt"]
+    again = make(restart_after=3)
+    again.load_state_dict(state)
+    assert again.attempt == 1 and again.current_training_env == "T3" and again.id_train == 3
+    assert again.decide(rates(1.0, 0.5), 300, 30.0).action == "restart"  # round 3 of attempt 1

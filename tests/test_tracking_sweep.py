@@ -170,3 +170,35 @@ def test_parallel_jobs_keep_the_oldest_parent(tmp_path, uri, request, monkeypatc
     exp = client.get_experiment_by_name(request.node.name)
     live = client.search_runs([exp.experiment_id], filter_string=f"tags.`{TAG_ROLE}` = 'sweep'")
     assert [r.info.run_id for r in live] == [oldest]  # the duplicate was deleted
+
+
+def test_a_job_waits_for_the_sweep_lock_and_finds_the_parent(tmp_path, uri, request):
+    """Look-up and creation run under the sweep's file lock: a job that comes while another job
+    holds it (between its look-up and its creation) waits, then takes that job's parent."""
+    import threading
+
+    from fbcl.tracking.tracker import _sweep_lock
+
+    sweep = tmp_path / "sweep"
+    job = _as_hydra_job([*_logger(uri, request), "seed=1"], sweep, 1)
+    client = MlflowClient(uri)
+    exp_id = client.create_experiment(request.node.name)
+    result: dict[str, str] = {}
+
+    def second_job():
+        with Tracker(job, "train") as tracker:
+            result["run"] = tracker.run_id
+
+    with _sweep_lock(sweep):
+        waiting = threading.Thread(target=second_job)
+        waiting.start()
+        waiting.join(timeout=2.0)
+        assert waiting.is_alive()  # blocked on the lock, has created nothing
+        assert not client.search_runs([exp_id])
+        first = client.create_run(
+            exp_id, tags={TAG_ROLE: "sweep", TAG_SWEEP_DIR: str(sweep), "fbcl.command": "train"}
+        ).info.run_id
+    waiting.join(timeout=60)
+    assert client.get_run(result["run"]).data.tags[TAG_PARENT] == first
+    parents = client.search_runs([exp_id], filter_string=f"tags.`{TAG_ROLE}` = 'sweep'")
+    assert [r.info.run_id for r in parents] == [first]

@@ -26,6 +26,7 @@ DECISION_KEYS = [
     "next_training_env",
     "layout",
     "reason",
+    "attempt",
 ]
 
 
@@ -98,6 +99,7 @@ def _interrupt_after_round(n: int):
     "extra",
     [
         pytest.param((), id="default"),
+        pytest.param(("curriculum.restart_after=1",), id="restarts"),  # interrupted right after a restart
         pytest.param(
             ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
             id="extra_layouts",

@@ -15,6 +15,10 @@ initial: t1                # T1: a conf/obstacles/ name or a layout file (obstac
 # Restart ε-greedy exploration at ε_init on a new training layout (the paper does not say). false:
 # with a 200k-frame anneal a restart would spend the whole next round acting mostly at random.
 restart_exploration: false
+# Rounds an attempt may take without passing every V; then the run starts over in T1 with a fresh
+# network and an empty replay (decision "restart"; not in the paper), keeping the furthest network
+# for the final pass. null = never.
+restart_after: null
 # The network the final pass scores (and model/final.pt holds) when a budget ends the run: best =
 # the round that got furthest through the ordered validation (also logs last/... for the last
 # network), last = the last round's. A "done" run's last network is its furthest.

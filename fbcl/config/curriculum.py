@@ -52,6 +52,10 @@ class CurriculumConfig:
     rounds_per_layout: int | None = None
     # Whether ε-greedy exploration restarts from ε_init on a new training layout (new_env/advance).
     restart_exploration: bool = False
+    # feedback only: rounds an attempt may take without passing every validation layout; then the
+    # run starts over in ``initial`` with a fresh network and an empty replay ("restart"), the
+    # furthest network so far kept for the final pass. null = never (the paper).
+    restart_after: int | None = None
     # Which network the final pass scores (and model/final.pt holds) when a budget ends the run:
     # "best" = the round's network that got furthest through the ordered validation (most layouts
     # passed in order, then the highest success on the first failed one); "last" = the last one.
@@ -168,6 +172,17 @@ def validate_curriculum_config(
             raise ConfigError(
                 f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} must be an "
                 f"integer >= 1 (rounds per listed layout), or null to advance on feedback"
+            )
+    if cfg.restart_after is not None:
+        if cfg.kind != "feedback":
+            raise ConfigError(
+                f"curriculum.restart_after: {cfg.restart_after!r} is only for kind=feedback "
+                f"(kind is {cfg.kind!r}); set it to null"
+            )
+        if not _is_int(cfg.restart_after) or cfg.restart_after < 1:
+            raise ConfigError(
+                f"curriculum.restart_after: {cfg.restart_after!r} must be an integer >= 1 "
+                f"(rounds per attempt before the run starts over), or null for never"
             )
     if not isinstance(cfg.restart_exploration, bool):
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")

@@ -17,7 +17,7 @@ from typing import Any
 
 from fbcl.config.curriculum import CurriculumConfig, canonical_layout_name, validate_curriculum_config
 
-ACTIONS = ("done", "retrain", "new_env", "advance", "budget")
+ACTIONS = ("done", "retrain", "new_env", "advance", "restart", "budget")
 STATE_VERSION = 1
 
 # Success rates are k/n fractions; a rate equal to P_success up to float noise passes.
@@ -164,7 +164,8 @@ class Decision:
     this round (T1 = 1). ``id_val``: 1-based index in the suite of the last validation layout played
     this round, i.e. the failed one, or N when all N passed. ``failed_env``: the first failure, also
     on a budget decision; null when all passed. ``next_training_env``: the layout the next round
-    trains in (the current one on retrain); null when the run ends (done, budget).
+    trains in (the current one on retrain, T1 on restart); null when the run ends (done, budget).
+    ``attempt``: 1 until a ``restart`` (curriculum.restart_after) starts the run over, then 2, ...
     """
 
     round: int
@@ -178,6 +179,7 @@ class Decision:
     next_training_env: str | None
     layout: LayoutRef | None
     reason: str
+    attempt: int = 1
 
     @property
     def ends_run(self) -> bool:
@@ -217,6 +219,7 @@ class Decision:
             "next_training_env": self.next_training_env,
             "layout": None if self.layout is None else self.layout.to_dict(),
             "reason": self.reason,
+            "attempt": int(self.attempt),
         }
 
     @classmethod
@@ -234,6 +237,7 @@ class Decision:
             next_training_env=record.get("next_training_env"),
             layout=None if layout is None else LayoutRef(layout.get("parent"), layout.get("seed"), layout.get("path")),
             reason=str(record["reason"]),
+            attempt=int(record.get("attempt", 1)),  # records from before restarts: one attempt
         )
 
 
@@ -260,8 +264,14 @@ class CurriculumController:
         self._val_sources: dict[str, str] = dict(zip(self._order, refs))
         self._plan: list[TrainingLayout] = self._make_plan(obstacles)
         self._round: int = 0
+        # every training layout of the run, in the order first used; the current one is
+        # _layouts[_current] (T1 again after a restart, whose new layouts are numbered on)
         self._layouts: list[TrainingLayout] = [self._plan[0]]
+        self._current: int = 0
         self._rounds_in_layout: int = 0  # completed rounds trained in the current layout
+        self._attempt: int = 1  # curriculum.restart_after: the run's attempts, counted from 1
+        self._attempt_start: int = 0  # rounds completed before the current attempt began
+        self._attempt_layouts: int = 1  # training layouts the current attempt used (n_train counts these)
         self._passed: set[str] = set()
         self._frames: int = 0
         self._wall_s: float = 0.0
@@ -299,16 +309,21 @@ class CurriculumController:
 
     @property
     def id_train(self) -> int:
-        """1-based index of the current training layout (T1 = 1)."""
-        return len(self._layouts)
+        """1-based index of the current training layout among the run's (T1 = 1)."""
+        return self._current + 1
+
+    @property
+    def attempt(self) -> int:
+        """The current attempt: 1, then one more after each ``restart`` decision."""
+        return self._attempt
 
     @property
     def current_training_layout(self) -> TrainingLayout:
-        return self._layouts[-1]
+        return self._layouts[self._current]
 
     @property
     def current_training_env(self) -> str:
-        return self._layouts[-1].name
+        return self.current_training_layout.name
 
     @property
     def training_layouts(self) -> tuple[TrainingLayout, ...]:
@@ -316,7 +331,7 @@ class CurriculumController:
 
     @property
     def passed_before(self) -> tuple[str, ...]:
-        """Validation layouts passed in any completed round, in suite order."""
+        """Validation layouts passed in any completed round of this attempt, in suite order."""
         return tuple(n for n in self._order if n in self._passed)
 
     @property
@@ -465,15 +480,28 @@ class CurriculumController:
                     (f"{fail_txt}; round {rounds_here} of {cfg.rounds_per_layout} in {current}: retrain in it"),
                 )
 
+        attempt_rounds = k - self._attempt_start
+        if natural != "done" and cfg.restart_after is not None and attempt_rounds >= cfg.restart_after:
+            # a fresh network passes more often within a few rounds than a stuck one goes on to
+            # (docs/results.md, "Restarts"); the furthest network so far stays for the final pass
+            next_layout = None
+            natural = "restart"
+            why = (
+                f"{fail_txt} after {attempt_rounds} rounds of attempt {self._attempt} "
+                f"(restart_after={cfg.restart_after}): start over in {self._layouts[0].name} "
+                f"with a fresh network and an empty replay (attempt {self._attempt + 1})"
+            )
+
         spent = []
         if natural != "done":  # a round that passes everything is done, whatever the budgets say
             if cfg.max_rounds is not None and k >= cfg.max_rounds:
                 spent.append(f"max_rounds={cfg.max_rounds} reached (round {k})")
             spent.extend(filter(None, [self.out_of_budget(int(frames), float(wall_s))]))
-            if next_layout is not None and len(self._layouts) + 1 > cfg.n_train:
+            if next_layout is not None and self._attempt_layouts + 1 > cfg.n_train:
                 spent.append(
                     f"n_train={cfg.n_train} reached: {next_layout.name} would be training "
-                    f"layout {len(self._layouts) + 1}"
+                    f"layout {self._attempt_layouts + 1}"
+                    + (f" of attempt {self._attempt}" if self._attempt > 1 else "")
                 )
 
         if spent:
@@ -484,6 +512,8 @@ class CurriculumController:
             action, reason = natural, why
             if action == "done":
                 next_name, layout_ref = None, None
+            elif action == "restart":
+                next_name, layout_ref = self._layouts[0].name, None
             elif next_layout is not None:
                 next_name = next_layout.name
                 layout_ref = (
@@ -494,7 +524,7 @@ class CurriculumController:
 
         decision = Decision(
             round=k,
-            id_train=len(self._layouts),
+            id_train=self.id_train,
             id_val=len(played),
             training_env=current,
             validated=played,
@@ -504,6 +534,7 @@ class CurriculumController:
             next_training_env=next_name,
             layout=layout_ref,
             reason=reason,
+            attempt=self._attempt,
         )
 
         # Commit the state only once the decision is complete.
@@ -513,7 +544,13 @@ class CurriculumController:
         if action in ("new_env", "advance"):
             assert next_layout is not None  # both actions chose the next layout above
             self._layouts.append(next_layout)
+            self._current = len(self._layouts) - 1
+            self._attempt_layouts += 1
             self._rounds_in_layout = 0
+        elif action == "restart":  # the new network has passed nothing yet
+            self._current, self._rounds_in_layout = 0, 0
+            self._attempt, self._attempt_start, self._attempt_layouts = self._attempt + 1, k, 1
+            self._passed = set()
         else:
             self._rounds_in_layout = rounds_here
         self._finished = action in ("done", "budget")
@@ -547,6 +584,10 @@ class CurriculumController:
             "round": self._round,
             "training_layouts": [t.to_dict() for t in self._layouts],
             "rounds_in_layout": self._rounds_in_layout,
+            "current": self._current,
+            "attempt": self._attempt,
+            "attempt_start_round": self._attempt_start,
+            "attempt_layouts": self._attempt_layouts,
             "passed_before": list(self.passed_before),
             "frames": self._frames,
             "wall_s": self._wall_s,
@@ -579,6 +620,11 @@ class CurriculumController:
         self._round = int(state["round"])
         self._layouts = layouts
         self._rounds_in_layout = int(state["rounds_in_layout"])
+        # states saved before restarts existed: one attempt, in the last layout
+        self._current = int(state.get("current", len(layouts) - 1))
+        self._attempt = int(state.get("attempt", 1))
+        self._attempt_start = int(state.get("attempt_start_round", 0))
+        self._attempt_layouts = int(state.get("attempt_layouts", len(layouts)))
         self._passed = set(state["passed_before"])
         self._frames = int(state["frames"])
         self._wall_s = float(state["wall_s"])

@@ -296,6 +296,24 @@ def raise_on_sigterm(signum: int, frame: Any) -> None:
     raise SystemExit(128 + signum)
 
 
+@contextlib.contextmanager
+def _sweep_lock(sweep_dir: Path) -> Iterator[None]:
+    """An exclusive lock shared by the jobs of one sweep (``fcntl.flock`` on a file in its folder);
+    a no-op where the platform has no ``fcntl``."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: the oldest-parent rule alone settles a race
+        yield
+        return
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    with open(sweep_dir / ".fbcl_sweep_parent.lock", "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 class Tracker:
     """One MLflow run for one job of ``command`` (train, validate, ...), as a context manager.
 
@@ -575,32 +593,36 @@ class Tracker:
         """The sweep's parent run, found by its tags or created once.
 
         Jobs may run one after another in this process (basic launcher) or in parallel processes
-        (joblib, submitit), so nothing is kept in memory and the parent is never left active.
+        (joblib, submitit), so nothing is kept in memory and the parent is never left active. The
+        look-up and the creation run under a file lock in the sweep folder: without it, two jobs
+        that both find no parent each create one, and neither can tell which came first (a run's
+        start time is the creating process's clock, not the store's commit order).
         """
         tags = {TAG_ROLE: "sweep", TAG_SWEEP_DIR: sweep_dir, TAG_COMMAND: self.command}
-        found = search(client, exp_id, tags, max_results=10, oldest_first=True)
-        if found:
-            return found[0].info.run_id
-        name = f"{self.command} sweep {Path(sweep_dir).parent.name}/{Path(sweep_dir).name}"
-        mine = client.create_run(
-            exp_id,
-            run_name=name,
-            tags={
-                **tags,
-                TAG_GIT_COMMIT: git_commit(),
-                TAG_CODE_VERSION: code_version(),
-                TAG_OUTPUT_DIR: sweep_dir,
-                TAG_RUN_NAME: name,
-            },
-        ).info.run_id
-        # parallel jobs may each have created one: all keep the oldest, the others are deleted
-        found = search(client, exp_id, tags, max_results=10, oldest_first=True)
-        keep = found[0].info.run_id if found else mine
-        if keep != mine:
-            client.delete_run(mine)
-        else:
-            log.info("MLflow sweep parent run %s for %s", mine, sweep_dir)
-        return keep
+        with _sweep_lock(Path(sweep_dir)):
+            found = search(client, exp_id, tags, max_results=10, oldest_first=True)
+            if found:
+                return found[0].info.run_id
+            name = f"{self.command} sweep {Path(sweep_dir).parent.name}/{Path(sweep_dir).name}"
+            mine = client.create_run(
+                exp_id,
+                run_name=name,
+                tags={
+                    **tags,
+                    TAG_GIT_COMMIT: git_commit(),
+                    TAG_CODE_VERSION: code_version(),
+                    TAG_OUTPUT_DIR: sweep_dir,
+                    TAG_RUN_NAME: name,
+                },
+            ).info.run_id
+            # a job on a file system without working locks may still have made one: keep the oldest
+            found = search(client, exp_id, tags, max_results=10, oldest_first=True)
+            keep = found[0].info.run_id if found else mine
+            if keep != mine:
+                client.delete_run(mine)
+            else:
+                log.info("MLflow sweep parent run %s for %s", mine, sweep_dir)
+            return keep
 
     def _update_sweep_parent(self, client: MlflowClient) -> None:
         """The parent's status sums its children up: RUNNING while any runs, then FAILED if any

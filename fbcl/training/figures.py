@@ -72,6 +72,7 @@ _ACTION_COLOURS = {
     "retrain": "#e9c46a",
     "new_env": "#e76f51",
     "advance": "#457b9d",
+    "restart": "#9b5de5",
     "budget": "#6c757d",
 }
 

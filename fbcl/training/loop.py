@@ -37,8 +37,9 @@ from fbcl.world.robot import RobotSpec
 log = logging.getLogger(__name__)
 
 # Seeds of a round's random streams, derived from the run seed and the round (never the layout's
-# own seed): the training starts, the collector's env, and Algorithm 2's mutation.
-_WORLD_SEED, _COLLECTOR_SEED = 10_000, 20_000
+# own seed): the training starts, the collector's env, and Algorithm 2's mutation; and of each
+# restart's fresh network (attempt 1 keeps torch.manual_seed(seed), as before restarts existed).
+_WORLD_SEED, _COLLECTOR_SEED, _ATTEMPT_SEED = 10_000, 20_000, 30_000
 
 RoundCallback = Callable[[RoundRecord], None]
 
@@ -60,6 +61,7 @@ class TrainResult:
     last_mean_success_rate: float | None = None
     ui: str | None = None  # the command that opens the MLflow UI on the run's store
     model_uri: str | None = None  # the final network as an MLflow model (models:/m-...), if logged
+    attempts: int = 1  # curriculum.restart_after: the attempts the run took (1 = it never restarted)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -112,6 +114,10 @@ class CurriculumTrainer:
         start = time.perf_counter()
         while not self.controller.is_finished:
             round_no = self.controller.round + 1
+            if (last := self.controller.last_decision) is not None and last.action == "restart":
+                # here, not when deciding: the round's records (checkpoints/round_NNN.pt, best.pt)
+                # keep the network it validated, and a resumed run makes the same fresh one
+                self._fresh_agent(self.controller.attempt)
             layout = self._load(self.controller.current_training_layout)
             t0 = time.perf_counter()
             stats = self._train(layout, round_no, start)  # a round in T_k
@@ -211,6 +217,18 @@ class CurriculumTrainer:
         if decision.action in ("new_env", "advance") and self.setup.curriculum.restart_exploration:
             self.agent.restart_exploration()
         return decision
+
+    def _fresh_agent(self, attempt: int) -> None:
+        """A new network, target, optimizer, ε and replay for ``attempt``, seeded from the run seed
+        and the attempt; the counters go on (run totals: budgets, metric steps, lr annealing)."""
+        torch.manual_seed(derive_layout_seed(self.seed, _ATTEMPT_SEED + attempt))
+        counters = self.agent.counters
+        setup = self.setup
+        self.agent = DQNAgent.for_robot(
+            setup.agent, setup.robot, setup.world.max_goal_distance, device=str(self.cfg.device)
+        )
+        self.agent.counters = counters
+        log.info("attempt %d: a fresh network, an empty replay and ε = %g, back in T1", attempt, self.agent.epsilon)
 
     # -------------------------------------------------------------- layouts
     def _load(self, entry: TrainingLayout) -> Layout:
@@ -338,6 +356,7 @@ class CurriculumTrainer:
                 "final/frames": self.agent.counters.frames,
                 "final/rounds": last_round,
                 "final/layouts_made": made,
+                "final/attempts": self.controller.attempt,
             },
             step=last_round,
         )
@@ -366,6 +385,7 @@ class CurriculumTrainer:
             last=last,
             last_mean_success_rate=last_mean,
             model_uri=model_uri,
+            attempts=self.controller.attempt,
         )
         self.publish.describe(
             self.controller.decisions[-1],
@@ -377,6 +397,7 @@ class CurriculumTrainer:
             training_layouts=train_result.training_layouts,
             frames=train_result.frames,
             wall_s=wall,
+            attempts=self.controller.attempt,
         )
         return train_result
 

@@ -58,6 +58,7 @@ class RunPublisher:
             "curriculum/round": record.round,
             "curriculum/id_train": record.decision["id_train"],
             "curriculum/id_val": record.decision["id_val"],
+            "curriculum/attempt": record.decision.get("attempt", 1),
             "curriculum/frames": record.frames,
             "train/round_success_rate": record.train_success_rate,
         }
@@ -137,6 +138,7 @@ def train_summary(
     frames: int,
     wall_s: float,
     stop: Decision,
+    attempts: int = 1,
 ) -> str:
     """One line for the runs table, e.g. ``V1 1.000 V4 0.975 mean 0.988; 5 rounds, 3 training
     layouts (T1 T2 T3), 2.6k frames, 42 s; done: all 2 validation layouts passed (success >= 0.99)``."""
@@ -153,5 +155,5 @@ def train_summary(
     return (
         f"{text}; {rounds} round{'s' if rounds != 1 else ''}, {len(names)} training "
         f"layout{'s' if len(names) != 1 else ''} ({shown}), {_count(frames)} frames, "
-        f"{_duration(wall_s)}; {stop.action}: {why}"
+        f"{_duration(wall_s)}{f', {attempts} attempts' if attempts > 1 else ''}; {stop.action}: {why}"
     )

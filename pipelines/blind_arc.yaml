@@ -13,7 +13,10 @@
 #   3. on the defaults with the hysteresis: rectangles in training again (they turned the corner
 #      collisions into immobile episodes, which the hysteresis removes), then with 8 states per
 #      network input against the in-place turning cycle that was left, a reward penalty near
-#      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml), the 5-ray cone.
+#      obstacles from the exact geometry (conf/experiment/blind_arc/clearance.yaml), the 5-ray cone;
+#   4. restarts: a run that has not passed every layout after 5 rounds starts over with a fresh
+#      network (curriculum.restart_after), the furthest network kept for the final pass; alone,
+#      then with the rectangles: the defaults since session 17, which reach the bar on 3 seeds.
 # Stage names are the MLflow stage tags of the runs already stored; finished jobs are found by
 # their config hash with `reuse=config` and not run again. About 13 h on 2 cores, one job at a
 # time; killed, the same command continues.
@@ -25,52 +28,63 @@ seeds: [0, 1, 2]
 launcher: basic         # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
 
 stages:
+  # Stages before session 17 ran on the defaults of their day, which had neither rectangles in
+  # training nor restarts: they pin both off, so their config hashes are still the stored runs'.
   one_ray:
     command: train
     # the paper's robot: a single ray, in training and validation, and greedy play a plain argmax
-    overrides: [experiment=blind_arc/one_ray, agent.turn_hysteresis=0]
+    overrides: [experiment=blind_arc/one_ray, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   cone3:
     command: train
-    overrides: [experiment=blind_arc/cone3, agent.turn_hysteresis=0]
+    overrides: [experiment=blind_arc/cone3, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   train_ray:
     command: train   # the defaults of sessions 13-14: the robot reads the 3-ray cone, the training worlds its middle ray
-    overrides: [agent.turn_hysteresis=0]
+    overrides: [agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
-    # half of the robots (a quarter was not enough in session 8)
-    overrides: [experiment=ablation/extra_layouts, agent.turn_hysteresis=0]
+    # half of the robots in rectangle layouts (a quarter was not enough in session 8)
+    overrides: [agent.turn_hysteresis=0, curriculum.restart_after=null]
     sweep: {seed: "${seeds}"}
   cone_ema:
     command: train
     # before the clearance: on the defaults the flicker after the scored round held every seed
-    overrides: [experiment=ablation/ema, agent.turn_hysteresis=0]  # validate an EMA of the weights (0.999 per update)
+    overrides: [experiment=ablation/ema, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   cone_hysteresis:
-    command: train   # the defaults: the cone read at validation and a turn hysteresis of 0.2 in greedy play
+    command: train   # the defaults of sessions 15-16: the cone read at validation and a turn hysteresis of 0.2 in greedy play
+    overrides: [curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   hysteresis_rectangles:
-    command: train
-    overrides: [experiment=ablation/extra_layouts]
+    command: train   # half of the robots in rectangle layouts, on the hysteresis
+    overrides: [curriculum.restart_after=null]
     sweep: {seed: "${seeds}"}
   stack_rectangles:
     command: train
     # 8 states per network input against the in-place TR/TL cycle, with the rectangles (not adopted)
-    overrides: [experiment=blind_arc/stack_rectangles]
+    overrides: [experiment=blind_arc/stack_rectangles, curriculum.restart_after=null]
     sweep: {seed: "${seeds}"}
   cone_clearance:
     command: train
-    overrides: [experiment=blind_arc/clearance]
+    overrides: [experiment=blind_arc/clearance, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
-  # last: read at validation the two cones scored alike on the single-ray networks (docs/results.md,
-  # session 11), and 5 rays cost 7 % of training frames/s against 3 % for 3 rays
+  restarts:
+    command: train
+    # a run not done after 5 rounds starts over in T1 with a fresh network, without the rectangles
+    overrides: [curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    sweep: {seed: "${seeds}"}
+  rectangles_restarts:
+    command: train   # the defaults since session 17: rectangles in training and restarts
+    sweep: {seed: "${seeds}"}
+  # read at validation the two cones scored alike on the single-ray networks (docs/results.md,
+  # session 11), and 5 rays cost 7 % of training frames/s against 3 % for 3 rays; never run
   cone5:
     command: train
-    overrides: [experiment=blind_arc/cone5]
+    overrides: [experiment=blind_arc/cone5, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
     sweep: {seed: "${seeds}"}
   table:
     command: report
-    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, hysteresis_rectangles, stack_rectangles, cone_clearance, cone5]
+    needs: [one_ray, cone3, train_ray, cone_rectangles, cone_ema, cone_hysteresis, hysteresis_rectangles, stack_rectangles, cone_clearance, restarts, rectangles_restarts, cone5]
     overrides: [report=sweep, "report.by=[stage]"]

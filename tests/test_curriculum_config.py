@@ -31,7 +31,7 @@ def test_yaml_matches_schema_and_validates(kind):
     assert node.kind == kind
     # live knobs only: every key is the schema's, and the schema's defaults cover the rest
     assert set(yaml.safe_load(FILES[kind].read_text())) <= {f.name for f in dataclasses.fields(CurriculumConfig)}
-    known = {"t1", "t2", "t3", "t4"}
+    known = {"t1", "t2", "t3", "t4", "mixed_example", "warehouse_vertical"}
     checked = validate_curriculum_config(node, SUITE, known_layouts=known)
     assert isinstance(checked, CurriculumConfig)
 
@@ -44,8 +44,16 @@ def test_every_yaml_value_is_commented(kind):
             assert "#" in line or lines[i - 1].startswith("#"), f"{FILES[kind].name}: {line!r} has no comment"
 
 
-def test_feedback_is_the_dataclass_default():
-    assert OmegaConf.to_object(schema_merge(FILES["feedback"])) == CurriculumConfig()
+# Session 17's defaults, set in feedback.yaml only: the schema keeps the paper's values (off), so
+# that kinds fixed and single compose without them and stored runs keep their config hashes.
+FEEDBACK_ONLY = {"restart_after": 5, "extra_layouts": ["mixed_example", "warehouse_vertical"], "extra_fraction": 0.5}
+
+
+def test_feedback_is_the_dataclass_default_but_for_its_two_levers():
+    feedback = OmegaConf.to_object(schema_merge(FILES["feedback"]))
+    assert dataclasses.replace(CurriculumConfig(), **FEEDBACK_ONLY) == feedback
+    for key in FEEDBACK_ONLY:
+        assert getattr(CurriculumConfig(), key) in (None, [], 0.0)
 
 
 def test_schema_rejects_typos_and_bad_types():

@@ -24,7 +24,7 @@ def test_every_preset_composes(preset):
 
 
 def test_the_ablations_are_there():
-    assert {"ablation/ema", "ablation/lr_anneal", "ablation/extra_layouts"} <= set(ABLATIONS)
+    assert {"ablation/ema", "ablation/lr_anneal"} <= set(ABLATIONS)
 
 
 @pytest.mark.parametrize("preset", ABLATIONS)

@@ -20,8 +20,10 @@ def _cfg(tmp_path, *extra: str):
     )
 
 
-def test_the_default_never_restarts():
-    assert load_config([]).curriculum.restart_after is None
+def test_the_default_restarts_after_5_rounds_and_the_paper_never():
+    assert load_config([]).curriculum.restart_after == 5
+    assert load_config(["experiment=paper"]).curriculum.restart_after is None
+    assert load_config(["curriculum=fixed"]).curriculum.restart_after is None  # the schema's value
 
 
 @pytest.mark.parametrize("value", ["2.5", "five"])

@@ -255,7 +255,7 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(
         ("torch_threads=-1", "torch_threads"),
         ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
         ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
-        ("curriculum.extra_fraction=0.25", "curriculum.extra_layouts is empty"),
+        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[]"), "curriculum.extra_layouts is empty"),
         (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,nosuchlayout]"), "nosuchlayout"),
         (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[V4]"), "is a validation layout"),
         # 0.05 of 8 robots is 0 robots for two layouts
@@ -383,4 +383,5 @@ def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tm
     monkeypatch.setattr(arena.World, "__init__", spy)
     result = train(smoke_cfg(tmp_path))
     assert result.rounds == 3
-    assert rays_by_layout == {"T": {1}, "V": {3}}
+    # T: the curriculum's layouts, M and W: the extra layouts (mixed_example, warehouse_vertical)
+    assert rays_by_layout == {"T": {1}, "M": {1}, "W": {1}, "V": {3}}

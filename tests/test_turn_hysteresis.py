@@ -152,7 +152,12 @@ STORED_SEED0_HASHES = {
     "train_ray": "f753401d2d94d387",  # d6c98ee3: the defaults of sessions 13 and 14
     "cone_rectangles": "2d855a9d99a3159a",  # a560d448
     "cone_ema": "a7729e3fb6b03e73",  # d34d9d7b
-    "cone_hysteresis": "49fc7c716999d786",  # 9ae82f41: the hysteresis, now the defaults
+    "cone_hysteresis": "49fc7c716999d786",  # 9ae82f41: the hysteresis, the defaults of sessions 15 and 16
+    "hysteresis_rectangles": "4c18f91e329fbba0",  # 458e2ff0
+    "stack_rectangles": "c92cd5214e98bc29",  # 065f30a8
+    "cone_clearance": "799f10a93848918d",  # 96c0f275
+    "restarts": "0eb089320c8efffc",  # 7b52f8e1
+    "rectangles_restarts": "0dda02fc8b535ef1",  # b71d6b22: rectangles and restarts, the defaults since session 17
 }
 
 
@@ -170,7 +175,7 @@ def test_blind_arc_stages_keep_the_config_hash_of_their_stored_runs(tmp_path, mo
     hashes = {stage: plan.jobs[stage][0].config_hash for stage in STORED_SEED0_HASHES}
     assert hashes == STORED_SEED0_HASHES
     assert [job.label for job in plan.jobs["train_ray"]] == ["seed=0", "seed=1", "seed=2"]
-    assert hash_of(resolved_container(load_config(["seed=0"]))) == STORED_SEED0_HASHES["cone_hysteresis"]
+    assert hash_of(resolved_container(load_config(["seed=0"]))) == STORED_SEED0_HASHES["rectangles_restarts"]
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,6 @@
 """Behaviour pinned across refactors: ``fbcl train experiment=smoke seed=0`` makes the decisions and
-trains the weights, bit for bit, that the code made before the house was cleaned (commit b113e62).
+trains the weights, bit for bit, that the code made before the house was cleaned (commit b113e62),
+with session 17's two new defaults turned off.
 
 The figures were recorded with that commit on this project's CPU (torch 2.13.0 CPU wheel, the
 default torch_threads=2). A change that alters them changes what fbcl computes: say so and why in
@@ -38,7 +39,11 @@ def test_smoke_run_makes_the_same_decisions_with_bitwise_identical_weights(tmp_p
     monkeypatch.chdir(tmp_path)
     threads = torch.get_num_threads()
     try:
-        result = train(load_config(["experiment=smoke", "seed=0", f"logger.tracking_uri=sqlite:///{tmp_path}/m.db"]))
+        # without session 17's defaults (rectangles in training, restarts), which change what it computes
+        overrides = ["curriculum.extra_fraction=0", "curriculum.extra_layouts=[]", "curriculum.restart_after=null"]
+        result = train(
+            load_config(["experiment=smoke", "seed=0", f"logger.tracking_uri=sqlite:///{tmp_path}/m.db", *overrides])
+        )
     finally:
         torch.set_num_threads(threads)
     decisions = [

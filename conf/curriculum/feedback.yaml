@@ -17,8 +17,16 @@ initial: t1                # T1: a conf/obstacles/ name or a layout file (obstac
 restart_exploration: false
 # Rounds an attempt may take without passing every V; then the run starts over in T1 with a fresh
 # network and an empty replay (decision "restart"; not in the paper), keeping the furthest network
-# for the final pass. null = never.
-restart_after: null
+# for the final pass. null = never (the paper). 5: runs that reach the bar here do so within 7
+# rounds, runs that miss it stall for the rest of the budget, and an attempt of 5 rounds takes
+# about 4.5 minutes (docs/results.md, session 17).
+restart_after: 5
+# Rectangle layouts from round 1 (not in the paper): every round this share of agent.num_robots
+# trains in extra_layouts, split evenly, beside the curriculum's layout, so shelf corners in the
+# blind arc between the IR rays reach training before V8 fails (docs/results.md, sessions 15, 17).
+# Never a validation layout; 0 = off (the paper).
+extra_layouts: [mixed_example, warehouse_vertical]
+extra_fraction: 0.5         # share of agent.num_robots in extra_layouts, in [0, 1)
 # The network the final pass scores (and model/final.pt holds) when a budget ends the run: best =
 # the round that got furthest through the ordered validation (also logs last/... for the last
 # network), last = the last round's. A "done" run's last network is its furthest.

@@ -9,6 +9,9 @@ curriculum:
   p_success: 0.99              # P_success
   max_rounds: null
   max_wall_s: null
+  restart_after: null          # the paper never starts over
+  extra_layouts: []            # nor trains in layouts the curriculum did not make
+  extra_fraction: 0.0
 validation:
   p_success: 0.99
 world:

@@ -1,4 +1,4 @@
-# A warehouse unlike V9, for curriculum.extra_layouts (experiment=ablation/extra_layouts): vertical shelves 30 x 8 cm,
+# A warehouse unlike V9, for curriculum.extra_layouts (conf/curriculum/feedback.yaml): vertical shelves 30 x 8 cm,
 # 4 rows of 3, 14 cm aisles and 12 cm cross-aisles, centred on the goal (V9: horizontal 40 x 10 cm
 # shelves, 7 rows of 3, 10 cm aisles). Made by the `warehouse` generator when loaded; metres.
 name: WAREHOUSE_VERTICAL

@@ -54,14 +54,15 @@ class CurriculumConfig:
     restart_exploration: bool = False
     # feedback only: rounds an attempt may take without passing every validation layout; then the
     # run starts over in ``initial`` with a fresh network and an empty replay ("restart"), the
-    # furthest network so far kept for the final pass. null = never (the paper).
+    # furthest network so far kept for the final pass. null = never (the paper), the schema's value
+    # so that kinds fixed and single compose without it; conf/curriculum/feedback.yaml sets 5.
     restart_after: int | None = None
     # Which network the final pass scores (and model/final.pt holds) when a budget ends the run:
     # "best" = the round's network that got furthest through the ordered validation (most layouts
     # passed in order, then the highest success on the first failed one); "last" = the last one.
     # A run that ends "done" scores its last network either way (it is the furthest).
     final_network: str = "best"
-    # Extra training layouts (not in the paper; off by default, conf/experiment/ablation/extra_layouts.yaml):
+    # Extra training layouts (not in the paper; off here, on in conf/curriculum/feedback.yaml):
     # every round, this fraction of agent.num_robots trains in ``extra_layouts`` (split evenly, in
     # order) beside the curriculum's layout, whatever the curriculum decides. They are
     # conf/obstacles/ names or layout files and may not be validation layouts. The curriculum's own

@@ -1,5 +1,5 @@
 """Which robots train where in a round: all of ``agent.num_robots`` in the curriculum's layout, or
-with ``curriculum.extra_fraction`` > 0 (an option, conf/experiment/ablation/extra_layouts.yaml) a
+with ``curriculum.extra_fraction`` > 0 (feedback's default, conf/curriculum/feedback.yaml) a
 share of them in fixed extra layouts, the worlds stepped as one batch (fbcl.world.WorldGroup).
 """
 

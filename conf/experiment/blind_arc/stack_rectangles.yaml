@@ -1,6 +1,6 @@
 # @package _global_
 # Measured and not adopted (docs/results.md, session 16): a network that sees 8 states (0.8 s) instead of the paper's 3, with
-# half of the robots in rectangle layouts from round 1 (experiment=ablation/extra_layouts). The
+# half of the robots in rectangle layouts from round 1 (the defaults' since session 17). The
 # rectangles removed the defaults' corner collisions on 2 seeds of 3, and the third seed failed V9
 # turning in place, 3-4 TR then 3-4 TL over and over (docs/results.md, session 15): a cycle of 6-8
 # steps, which 3 states cannot tell from a single turn and 8 can. 8 states also hold a corner seen
@@ -8,5 +8,5 @@
 agent:
   frame_stack: 8            # states per network input, oldest first (0.1 s apart)
 curriculum:
-  extra_layouts: [mixed_example, warehouse_vertical]  # as experiment=ablation/extra_layouts
+  extra_layouts: [mixed_example, warehouse_vertical]  # as conf/curriculum/feedback.yaml
   extra_fraction: 0.5       # share of agent.num_robots in them, split evenly

@@ -116,6 +116,17 @@ def _str_list(value: Any, key: str) -> list[str]:
     return out
 
 
+def _check_kind_count(cfg: CurriculumConfig, key: str, kind: str, meaning: str, null_means: str) -> None:
+    """A count only ``kind`` reads: null, or an integer >= 1 on that kind."""
+    value = getattr(cfg, key)
+    if value is None:
+        return
+    if cfg.kind != kind:
+        raise ConfigError(f"curriculum.{key}: {value!r} is only for kind={kind} (kind is {cfg.kind!r}); set it to null")
+    if not _is_int(value) or value < 1:
+        raise ConfigError(f"curriculum.{key}: {value!r} must be an integer >= 1 ({meaning}), or null {null_means}")
+
+
 def to_curriculum_config(cfg: Any) -> CurriculumConfig:
     """A plain CurriculumConfig from a DictConfig, mapping or dataclass (no value checks here)."""
     if isinstance(cfg, CurriculumConfig):
@@ -163,28 +174,8 @@ def validate_curriculum_config(
             raise ConfigError(f"curriculum.{key}: {value!r} must be an integer >= 1, or null for unlimited")
     if cfg.max_wall_s is not None and (not _is_number(cfg.max_wall_s) or cfg.max_wall_s <= 0):
         raise ConfigError(f"curriculum.max_wall_s: {cfg.max_wall_s!r} must be > 0 seconds, or null for unlimited")
-    if cfg.rounds_per_layout is not None:
-        if cfg.kind != "fixed":
-            raise ConfigError(
-                f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} is only for "
-                f"kind=fixed (kind is {cfg.kind!r}); set it to null"
-            )
-        if not _is_int(cfg.rounds_per_layout) or cfg.rounds_per_layout < 1:
-            raise ConfigError(
-                f"curriculum.rounds_per_layout: {cfg.rounds_per_layout!r} must be an "
-                f"integer >= 1 (rounds per listed layout), or null to advance on feedback"
-            )
-    if cfg.restart_after is not None:
-        if cfg.kind != "feedback":
-            raise ConfigError(
-                f"curriculum.restart_after: {cfg.restart_after!r} is only for kind=feedback "
-                f"(kind is {cfg.kind!r}); set it to null"
-            )
-        if not _is_int(cfg.restart_after) or cfg.restart_after < 1:
-            raise ConfigError(
-                f"curriculum.restart_after: {cfg.restart_after!r} must be an integer >= 1 "
-                f"(rounds per attempt before the run starts over), or null for never"
-            )
+    _check_kind_count(cfg, "rounds_per_layout", "fixed", "rounds per listed layout", "to advance on feedback")
+    _check_kind_count(cfg, "restart_after", "feedback", "rounds per attempt before the run starts over", "for never")
     if not isinstance(cfg.restart_exploration, bool):
         raise ConfigError(f"curriculum.restart_exploration: {cfg.restart_exploration!r} must be true or false")
     if cfg.final_network not in FINAL_NETWORKS:

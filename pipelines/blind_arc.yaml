@@ -29,19 +29,20 @@ launcher: basic         # one job at a time: a wall budget trains fewer frames w
 
 stages:
   # Stages before session 17 ran on the defaults of their day, which had neither rectangles in
-  # training nor restarts: they pin both off, so their config hashes are still the stored runs'.
+  # training nor restarts: they pin both off (blind_arc/session16, or restart_after=null where the
+  # stage trains with rectangles), so their config hashes are still the stored runs'.
   one_ray:
     command: train
     # the paper's robot: a single ray, in training and validation, and greedy play a plain argmax
-    overrides: [experiment=blind_arc/one_ray, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: ["experiment=[blind_arc/one_ray,blind_arc/session16]", agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone3:
     command: train
-    overrides: [experiment=blind_arc/cone3, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: ["experiment=[blind_arc/cone3,blind_arc/session16]", agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   train_ray:
     command: train   # the defaults of sessions 13-14: the robot reads the 3-ray cone, the training worlds its middle ray
-    overrides: [agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: [experiment=blind_arc/session16, agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone_rectangles:
     command: train
@@ -51,11 +52,11 @@ stages:
   cone_ema:
     command: train
     # before the clearance: on the defaults the flicker after the scored round held every seed
-    overrides: [experiment=ablation/ema, agent.turn_hysteresis=0, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: ["experiment=[ablation/ema,blind_arc/session16]", agent.turn_hysteresis=0]
     sweep: {seed: "${seeds}"}
   cone_hysteresis:
     command: train   # the defaults of sessions 15-16: the cone read at validation and a turn hysteresis of 0.2 in greedy play
-    overrides: [curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: [experiment=blind_arc/session16]
     sweep: {seed: "${seeds}"}
   hysteresis_rectangles:
     command: train   # half of the robots in rectangle layouts, on the hysteresis
@@ -68,7 +69,7 @@ stages:
     sweep: {seed: "${seeds}"}
   cone_clearance:
     command: train
-    overrides: [experiment=blind_arc/clearance, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: ["experiment=[blind_arc/clearance,blind_arc/session16]"]
     sweep: {seed: "${seeds}"}
   restarts:
     command: train
@@ -82,7 +83,7 @@ stages:
   # session 11), and 5 rays cost 7 % of training frames/s against 3 % for 3 rays; never run
   cone5:
     command: train
-    overrides: [experiment=blind_arc/cone5, curriculum.restart_after=null, curriculum.extra_fraction=0, "curriculum.extra_layouts=[]"]
+    overrides: ["experiment=[blind_arc/cone5,blind_arc/session16]"]
     sweep: {seed: "${seeds}"}
   table:
     command: report

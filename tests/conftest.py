@@ -108,3 +108,10 @@ def fbcl_cli():
         return subprocess.run([FBCL, *args], capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
 
     return run
+
+
+def smoke_cfg(tmp_path: Path, *extra: str):
+    """``experiment=smoke`` on one thread, recording to a SQLite store in ``tmp_path``."""
+    return load_config(
+        ["experiment=smoke", "torch_threads=1", f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra]
+    )

@@ -7,17 +7,12 @@ import json
 
 import pytest
 import torch
+from conftest import smoke_cfg
 
 from fbcl.config.loader import load_config
 from fbcl.errors import ConfigError
 from fbcl.training import train
 from fbcl.training.checks import check_train_config
-
-
-def _cfg(tmp_path, *extra: str):
-    return load_config(
-        ["experiment=smoke", "torch_threads=1", f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra]
-    )
 
 
 def test_the_default_restarts_after_5_rounds_and_the_paper_never():
@@ -48,7 +43,7 @@ def test_bad_values_are_refused_before_training(overrides, words):
 
 def test_a_run_restarts_with_fresh_networks_and_scores_its_furthest(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    result = train(_cfg(tmp_path, "curriculum.restart_after=1", "curriculum.max_rounds=3"))
+    result = train(smoke_cfg(tmp_path, "curriculum.restart_after=1", "curriculum.max_rounds=3"))
     actions = [(d["action"], d["training_env"], d["attempt"]) for d in result.decisions]
     # the smoke net passes nothing in one round: every round ends its attempt, the last its budget
     assert actions == [("restart", "T1", 1), ("restart", "T1", 2), ("budget", "T1", 3)]

@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import pytest
 import torch
+from conftest import smoke_cfg
 
 from fbcl.config.agent import AgentConfig
-from fbcl.config.loader import load_config
 from fbcl.config.schema import FbclConfig
 from fbcl.errors import ConfigError
 from fbcl.training import train
@@ -28,12 +28,6 @@ DECISION_KEYS = [
     "reason",
     "attempt",
 ]
-
-
-def smoke_cfg(tmp_path, *extra: str):
-    return load_config(
-        ["experiment=smoke", "torch_threads=1", f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra]
-    )
 
 
 def _client(tmp_path):

@@ -91,9 +91,8 @@ class CurriculumTrainer:
         self.controller = CurriculumController(
             setup.curriculum, list(cfg.validation.envs), run_seed=self.seed, obstacles=_obstacles_name(cfg)
         )
-        torch.manual_seed(self.seed)  # the network's initial weights
         robot = setup.robot
-        self.agent = DQNAgent.for_robot(setup.agent, robot, setup.world.max_goal_distance, device=str(cfg.device))
+        self.agent = self._new_agent(torch_seed=self.seed)
         if setup.train_robot is not robot:
             log.info(
                 "training worlds read %s per sensor; validation and the final pass read the robot's %s",
@@ -218,15 +217,17 @@ class CurriculumTrainer:
             self.agent.restart_exploration()
         return decision
 
+    def _new_agent(self, torch_seed: int) -> DQNAgent:
+        """A DQN for the robot, its initial weights drawn after ``torch.manual_seed(torch_seed)``."""
+        torch.manual_seed(torch_seed)
+        setup = self.setup
+        return DQNAgent.for_robot(setup.agent, setup.robot, setup.world.max_goal_distance, device=str(self.cfg.device))
+
     def _fresh_agent(self, attempt: int) -> None:
         """A new network, target, optimizer, ε and replay for ``attempt``, seeded from the run seed
         and the attempt; the counters go on (run totals: budgets, metric steps, lr annealing)."""
-        torch.manual_seed(derive_layout_seed(self.seed, _ATTEMPT_SEED + attempt))
         counters = self.agent.counters
-        setup = self.setup
-        self.agent = DQNAgent.for_robot(
-            setup.agent, setup.robot, setup.world.max_goal_distance, device=str(self.cfg.device)
-        )
+        self.agent = self._new_agent(torch_seed=derive_layout_seed(self.seed, _ATTEMPT_SEED + attempt))
         self.agent.counters = counters
         log.info("attempt %d: a fresh network, an empty replay and ε = %g, back in T1", attempt, self.agent.epsilon)
 

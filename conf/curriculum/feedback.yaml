@@ -4,7 +4,7 @@
 kind: feedback
 p_success: ${validation.p_success}  # P_success: a V passes at success rate (fraction of its starts) >= this
 # N_train: training layouts at most, T1 included, retrains not counted (the paper's 4 is
-# experiment=paper). A round takes about 40 s here, so 30 leaves the wall budget as the one that binds.
+# experiment=paper). 30: high enough that the wall budget, not this count, ends a run.
 n_train: 30
 max_rounds: 50             # rounds (one training round + its validation) at most; null = unlimited
 max_frames: null           # env frames (one robot's control step) of training over the run; null = unlimited
@@ -17,13 +17,12 @@ initial: t1                # T1: a conf/obstacles/ name or a layout file (obstac
 restart_exploration: false
 # Rounds an attempt may take without passing every V; then the run starts over in T1 with a fresh
 # network and an empty replay (decision "restart"; not in the paper), keeping the furthest network
-# for the final pass. null = never (the paper). 5: runs that reach the bar here do so within 7
-# rounds, runs that miss it stall for the rest of the budget, and an attempt of 5 rounds takes
-# about 4.5 minutes (docs/results.md, session 17).
+# for the final pass. null = never (the paper). 5: attempts that pass mostly do so within 5
+# rounds, and those that miss stall for the rest of the budget (docs/results.md).
 restart_after: 5
 # Rectangle layouts from round 1 (not in the paper): every round this share of agent.num_robots
 # trains in extra_layouts, split evenly, beside the curriculum's layout, so shelf corners in the
-# blind arc between the IR rays reach training before V8 fails (docs/results.md, sessions 15, 17).
+# blind arc between the IR rays reach training before V8 fails (docs/results.md).
 # Never a validation layout; 0 = off (the paper).
 extra_layouts: [mixed_example, warehouse_vertical]
 extra_fraction: 0.5         # share of agent.num_robots in extra_layouts, in [0, 1)

@@ -11,4 +11,4 @@ max_param_list: 32        # longer lists are not logged as params (they are in c
 handle_sigterm: true      # `kill` ends the run KILLED rather than leaving it RUNNING
 stage: null               # the pipeline stage this run belongs to (tag fbcl.stage); the pipeline runner sets it
 job: null                 # the job's sweep values within its stage, e.g. "obstacles=t1 seed=0" (tag fbcl.job)
-log_model: true           # fbcl train logs its final network as an MLflow model; false: only model/final.pt (~1.5 s less)
+log_model: true           # fbcl train logs its final network as an MLflow model; false: only model/final.pt

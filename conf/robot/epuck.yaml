@@ -8,7 +8,7 @@ sensor_angles: [-0.30, -0.80, -1.57, -2.64, 2.64, 1.57, 0.80, 0.30]
 sensor_range: 0.04      # m, each ray runs this far outward from the body surface
 # Each sensor's cone: sensor_rays rays (count) at even angles across sensor_aperture (rad, full
 # angle, in [0, π); unused with one ray); a reading is the cone's nearest hit. The default, chosen
-# by measurement (docs/results.md, "the blind arc"): the robot senses 3-ray cones over the 0.77 rad
+# by measurement (docs/results.md, "The ablations"): the robot senses 3-ray cones over the 0.77 rad
 # gap between the rays at ±0.80 and ±1.57 rad, and training simulates each cone's middle ray.
 # robot.sensor_rays=1 is the paper's single ray everywhere (Webots' e-puck casts one ray per sensor).
 sensor_rays: 3          # rays per sensor, as validation and the final pass read them (1 = the sensor's own direction)

@@ -19,11 +19,11 @@ reward:
                           # with +5 > −1 per step it pays to wander.
   # On an episode cut as immobile (not in the paper): a local minimum punished as hard as a
   # collision, against the greedy policy's commonest failure (dithering TR/TL in front of an
-  # obstacle). Only together with agent.advantage_learning (docs/results.md, session 3).
+  # obstacle). Only together with agent.advantage_learning (docs/results.md).
   immobile: -100.0
   # Not in the paper, off: reward lost per step when the body is nearer an obstacle or wall than
   # clearance_margin, clearance_penalty at contact falling linearly to 0 at the margin. From the
-  # exact geometry, so it reaches the corners between the IR rays (docs/results.md, "the blind arc").
+  # exact geometry, so it reaches the corners between the IR rays (docs/results.md, "The ablations").
   clearance_penalty: 0.0  # reward per step at contact; 0 = off
   clearance_margin: 0.02  # m of free space from the body
 immobile:                 # a "local minimum": truncate when stuck

@@ -8,7 +8,7 @@
 # configs on Hydra's search path); Hydra 1.3 still checks it against the plugin's schema of that
 # name, with a deprecation warning, so every key here is one of the plugin's.
 _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-# Jobs at once. 2: this machine has 2 cores and every job sets torch_threads (2) torch threads, so
+# Jobs at once. 2: for a 2-core machine, where every job sets torch_threads (2) torch threads, so
 # 2 jobs already give each core 2 torch threads during network updates; more jobs only queue for
 # the same cores and add memory (each job has its own PyBullet worlds and replay buffer). Much of a
 # job is single-threaded (PyBullet stepping, Python, MLflow writes), which is where 2 jobs win over

@@ -5,7 +5,7 @@
 
 The agent is `fbcl train`'s default (`load_config([])`, or with the overrides given), its replay
 filled with random transitions (random stacks, actions, rewards, terminations, step counts, as in
-tests/test_dqn_options.py). Every variant is one full `DQNAgent.update` step (sample, loss,
+tests/test_dqn.py). Every variant is one full `DQNAgent.update` step (sample, loss,
 zero_grad, backward, clip_grad_norm_, Adam, HardUpdate) with one change:
 
 - `before`: the code before the fusions, copied here verbatim (`replay.sample`, the loss's

@@ -6,6 +6,7 @@ defaults:
   - world: arena
   - obstacles: t1
   - validation: paper
+  - test: heldout      # held-out layouts, fresh starts and noise the final network plays; test=none: off
   - mutation: fine     # Algorithm 2 with a 1 cm centre jitter; mutation=paper for the paper's 0.1 m
   - agent: dqn
   - curriculum: feedback
@@ -15,6 +16,7 @@ defaults:
   - experiment: null
   - _self_
 
+suite: validation      # what fbcl validate plays: validation (validation.envs) | test (the held-out suite, test=...)
 seed: 0                # run seed (training, exploration, random starts); layouts keep their own
 out: null              # result file a command writes: JSON for numbers, PNG for pictures
 resume: false

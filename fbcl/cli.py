@@ -1,15 +1,14 @@
 """``fbcl <command> [verb] [hydra overrides]``: one console script, each command a Hydra app over conf/.
 
-Each command module exposes ``run(cfg, verb) -> dict`` (the plain function tests call), a one-line
-``SUMMARY``, ``reads(cfg, verb)`` (what it reads of the config: fbcl.commands.overrides) and, where it
-has sub-commands, ``VERBS`` (verb -> one-line description). A command-line override the command
-would not read is refused (exit status 2) before any work or MLflow run starts; with ``-m``, every
-job of the sweep is checked before the first one runs.
+Each command module (named in fbcl.commands.registry) exposes ``run(cfg, verb) -> dict`` (the plain
+function tests call), a one-line ``SUMMARY``, ``reads(cfg, verb)`` (what it reads of the config:
+fbcl.commands.overrides) and, where it has sub-commands, ``VERBS`` (verb -> one-line description).
+A command-line override the command would not read is refused (exit status 2) before any work or
+MLflow run starts; with ``-m``, every job of the sweep is checked before the first one runs.
 """
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import importlib
 import logging
@@ -18,15 +17,7 @@ import sys
 from types import ModuleType
 from typing import NoReturn
 
-COMMANDS = {
-    "train": "fbcl.commands.train",
-    "validate": "fbcl.commands.validate",
-    "rollout": "fbcl.commands.rollout",
-    "layouts": "fbcl.commands.layouts",
-    "bench": "fbcl.commands.bench",
-    "report": "fbcl.commands.report",
-    "pipeline": "fbcl.commands.pipeline",
-}
+from fbcl.commands.registry import COMMANDS
 
 log = logging.getLogger("fbcl")
 
@@ -57,7 +48,7 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     from omegaconf import DictConfig
 
     from fbcl.commands.overrides import check_overrides, check_sweep
-    from fbcl.config.loader import conf_dir
+    from fbcl.config.loader import conf_dir, note_hydra_job
     from fbcl.config.schema import register_configs
     from fbcl.errors import ConfigError
 
@@ -74,6 +65,7 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
     def app(cfg: DictConfig) -> object:
         try:
+            note_hydra_job()
             check_overrides(list(HydraConfig.get().overrides.task), module.reads(cfg, verb), name)
             return module.run(cfg, verb)
         except ConfigError as exc:
@@ -93,7 +85,7 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
         sys.argv = [f"fbcl-{job}", *argv]
         app()
         return
-    from fbcl.tracking.server import parallel_tracking
+    from fbcl.commands.parallel_sweep import parallel_tracking
 
     # a parallel launcher over a SQLite store: one local `mlflow server` writes for all the jobs
     with parallel_tracking(argv) as job_argv:
@@ -103,14 +95,10 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
 
 def _sweep_overrides(argv: list[str]) -> list[str] | None:
     """The overrides of a ``-m`` command line (as Hydra's own argument parser reads it), else None."""
-    import io
+    from fbcl.commands.hydra_internals import parse_args
 
-    from hydra._internal.utils import get_args_parser
-
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            args = get_args_parser().parse_args(argv)
-    except SystemExit:  # Hydra reports a bad command line itself
+    args = parse_args(argv)
+    if args is None:  # Hydra reports a bad command line itself
         return None
     if not args.multirun or args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
         return None

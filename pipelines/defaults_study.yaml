@@ -9,7 +9,7 @@ name: defaults_study
 description: "The feedback curriculum on fbcl's defaults, ten seeds"
 
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-launcher: basic      # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
+launcher: basic      # one job at a time: jobs sharing the cores would train fewer frames in a wall budget
 reuse: config
 
 stages:

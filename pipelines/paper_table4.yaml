@@ -1,11 +1,11 @@
 # The paper's Table 4: success per validation layout (V1..V9, 400 starts each) of
 #   APF, the DQN trained alone in each of T1..T4 ("w/o curriculum"), and the feedback curriculum.
-#   fbcl pipeline run pipelines/paper_table4.yaml             (about 3.5 h on 2 cores with the basic launcher)
+#   fbcl pipeline run pipelines/paper_table4.yaml             (one job at a time, the basic launcher)
 #   fbcl pipeline run pipelines/paper_table4.yaml --dry-run   (the plan: jobs and which are done)
 #   fbcl pipeline run pipelines/paper_table4.yaml 'stages.proposed.sweep.seed=[0]'
 # Every job reads the default robot: 3-ray IR cones at validation, the middle ray in training, and
 # greedy play keeps a turn on a near tie (agent.turn_hysteresis). The paper's single ray per sensor
-# and plain argmax, as session 11's table (reuse=config finds jobs a store already holds):
+# and plain argmax, as the table of docs/results.md (reuse=config finds jobs a store already holds):
 #   fbcl pipeline run pipelines/paper_table4.yaml 'overrides=[experiment=blind_arc/one_ray,agent.turn_hysteresis=0]' reuse=config
 # Killed, the same command continues: finished jobs are skipped, an unfinished train resumes.
 # The table lands in outputs/pipelines/paper_table4/ (table4.md, table4.csv, table4.png) and on
@@ -15,7 +15,7 @@ description: "The paper's Table 4: APF, DQN trained alone in T1..T4, and the fee
 
 seeds: [0, 1, 2]
 single_wall_s: 600   # s of wall time per "w/o curriculum" job (training + its validations), the same for T1..T4
-launcher: basic      # one job at a time: a wall budget trains fewer frames when jobs share 2 cores
+launcher: basic      # one job at a time: jobs sharing the cores would train fewer frames in a wall budget
 
 stages:
   apf:
@@ -26,7 +26,7 @@ stages:
     overrides: [curriculum=single, "curriculum.max_wall_s=${single_wall_s}"]
     sweep: {obstacles: [t1, t2, t3, t4], seed: "${seeds}"}
   proposed:
-    command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1740
+    command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1740 (s)
     sweep: {seed: "${seeds}"}
   table:
     command: report

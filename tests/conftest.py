@@ -60,7 +60,7 @@ def base_cfg():
 @pytest.fixture(scope="session")
 def robot() -> RobotSpec:
     """The e-puck with the paper's single ray per sensor, one override from the defaults' cone: the
-    world's analytic tests are written for single rays; cones have their own (test_sensor_cone.py)."""
+    world's analytic tests are written for single rays; cones have their own (test_ir_sensors.py)."""
     return RobotSpec.from_config(load_config(["robot.sensor_rays=1"]).robot)
 
 

@@ -1,4 +1,5 @@
-"""Checkpoints: round trip, weights_only loading, size checks, MLflow artifact URIs."""
+"""Checkpoints: round trip, weights_only loading, size checks, the observation stack they carry, MLflow
+artifact URIs."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import torch
 from omegaconf import OmegaConf
 
 from fbcl.agents.dqn import DQNAgent, load_greedy_policy, observation_scale
+from fbcl.agents.policy import policy_from_config
 from fbcl.config.loader import load_config
 from fbcl.errors import ConfigError
 from fbcl.world import RobotSpec
@@ -82,6 +84,35 @@ def test_mismatched_sizes_are_refused(agent, tmp_path):
     agent.save(str(path))
     with pytest.raises(ConfigError, match="takes 30 observations and gives 6 actions.*has 20 and 6"):
         load_greedy_policy(str(path), obs_dim=20, n_actions=6)
+
+
+def _stacking_agent(frames: int) -> tuple[DQNAgent, RobotSpec]:
+    cfg = load_config(["experiment=smoke", f"agent.frame_stack={frames}"])
+    robot = RobotSpec.from_config(cfg.robot)
+    return DQNAgent.for_robot(OmegaConf.to_object(cfg.agent), robot, 2.83), robot
+
+
+def test_a_checkpoint_carries_its_observation_stack_and_validation_plays_it(tmp_path):
+    agent, robot = _stacking_agent(6)
+    path = tmp_path / "six.pt"
+    agent.save(path)
+    policy = load_greedy_policy(str(path), None, 6, state_dim=robot.state_dim)
+    assert policy.frames == 6
+    x = np.random.default_rng(0).random((4, 60)).astype(np.float32)
+    assert np.array_equal(policy.act(x), agent.greedy().act(x))
+    # a robot config given on the command line (its own 3-state default) still gets the checkpoint's 6
+    cfg = load_config(["experiment=smoke", "policy=checkpoint", f"policy.path={path}"])
+    assert policy_from_config(cfg).frames == 6  # type: ignore[attr-defined]
+    with pytest.raises(ConfigError, match="takes 60 observations"):
+        load_greedy_policy(str(path), 30, 6)
+
+
+def test_a_checkpoint_without_agent_frame_stack_stacks_three_states(tmp_path):
+    agent, robot = _stacking_agent(3)
+    state = agent.state_dict()
+    del state["agent_cfg"]["frame_stack"]  # what checkpoints saved before agent.frame_stack hold
+    torch.save(state, tmp_path / "old.pt")
+    assert load_greedy_policy(str(tmp_path / "old.pt"), None, 6, state_dim=robot.state_dim).frames == 3
 
 
 def test_runs_uri(agent, tmp_path, monkeypatch):

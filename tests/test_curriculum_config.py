@@ -1,4 +1,5 @@
-"""conf/curriculum/*.yaml against the CurriculumConfig schema, and the bad-config errors."""
+"""conf/curriculum/*.yaml against the CurriculumConfig schema, its defaults, and the validator's errors
+(the composed config's refusals: tests/test_config_refusals.py)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from pathlib import Path
 import pytest
 import yaml
 from omegaconf import OmegaConf
-from omegaconf.errors import ConfigKeyError, ValidationError
 
 from fbcl.config.curriculum import KINDS, CurriculumConfig, canonical_layout_name, validate_curriculum_config
 from fbcl.config.loader import conf_dir, load_config
@@ -44,8 +44,9 @@ def test_every_yaml_value_is_commented(kind):
             assert "#" in line or lines[i - 1].startswith("#"), f"{FILES[kind].name}: {line!r} has no comment"
 
 
-# Session 17's defaults, set in feedback.yaml only: the schema keeps the paper's values (off), so
-# that kinds fixed and single compose without them and stored runs keep their config hashes.
+# The defaults' rectangles in training and restarts, set in feedback.yaml only: the schema keeps the
+# paper's values (off), so that kinds fixed and single compose without them and stored runs keep
+# their config hashes.
 FEEDBACK_ONLY = {"restart_after": 5, "extra_layouts": ["mixed_example", "warehouse_vertical"], "extra_fraction": 0.5}
 
 
@@ -56,11 +57,12 @@ def test_feedback_is_the_dataclass_default_but_for_its_two_levers():
         assert getattr(CurriculumConfig(), key) in (None, [], 0.0)
 
 
-def test_schema_rejects_typos_and_bad_types():
-    with pytest.raises(ConfigKeyError):
-        OmegaConf.merge(OmegaConf.structured(CurriculumConfig), {"p_sucess": 0.9})
-    with pytest.raises(ValidationError):
-        OmegaConf.merge(OmegaConf.structured(CurriculumConfig), {"n_train": "many"})
+def test_the_default_restarts_after_5_rounds_and_the_paper_never():
+    """curriculum.restart_after: a feedback run that has not passed every validation layout after
+    so many rounds starts over in T1 with a fresh network (tests/test_train.py runs one)."""
+    assert load_config([]).curriculum.restart_after == 5
+    assert load_config(["experiment=paper"]).curriculum.restart_after is None
+    assert load_config(["curriculum=fixed"]).curriculum.restart_after is None  # the schema's value
 
 
 def test_composed_with_hydra_overrides():

@@ -489,9 +489,10 @@ def test_load_state_dict_refuses_other_config():
 # -- purity --------------------------------------------------------------------------------------
 
 
-def test_import_is_pure():
+@pytest.mark.parametrize("module", ["fbcl.curriculum", "fbcl.curriculum.records"])
+def test_import_is_pure(module):
     code = (
-        "import sys, fbcl.curriculum; "
+        f"import sys, {module}; "
         "print(sorted(m for m in ('torch', 'pybullet', 'mlflow', 'torchrl') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

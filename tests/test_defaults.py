@@ -7,17 +7,17 @@ from __future__ import annotations
 import json
 import re
 
+from conftest import REPO
 from omegaconf import OmegaConf
 
 from fbcl.config.loader import load_config
 from fbcl.config.schema import schema_defaults
 from fbcl.tracking.params import flatten
 
-from conftest import REPO
-
 TABLE = re.compile(r"<!-- departures: begin.*?-->\n(.*?)<!-- departures: end -->", re.S)
 # Keys a command fills at run time or that only say where records go; not defaults of the experiment
 NOT_DEFAULTS = ("hydra", "logger")
+# the held-out suite is data the schema has no default for: conf/test/heldout.yaml
 
 
 def _departures() -> dict[str, tuple[object, object]]:

@@ -54,6 +54,16 @@ def test_frame_stack_pads_with_first_observation_and_shifts(base_cfg):
         env.close()
 
 
+def test_the_env_declares_a_stack_of_any_length(base_cfg):
+    # that validation's numpy stack fills as CatFrames does: tests/test_evaluation.py
+    env = stacked_env(make_world(base_cfg, num_robots=4), frames=8)
+    try:
+        check_env_specs(env, seed=0)
+        assert env.observation_spec[STACK_KEY].shape == (4, 80)
+    finally:
+        env.close()
+
+
 def test_env_reports_outcomes_and_dones(base_cfg):
     cfg = base_cfg.copy()
     cfg.world.max_steps = 3

@@ -43,6 +43,27 @@ def test_frame_stack_pads_with_the_first_state_and_keeps_the_oldest_first():
     assert fs.get(np.array([0])).tolist() == [[5, 6] * 3]
 
 
+@pytest.mark.parametrize("frames", [3, 8])  # the paper's stack, and a longer agent.frame_stack
+def test_frame_stack_matches_the_training_envs_catframes(world_factory, frames):
+    """Validation feeds a policy exactly what training does: FrameStack equals the env's CatFrames."""
+    import torch
+
+    from fbcl.envs.epuck import OBSERVATION_KEY, STACK_KEY, stacked_env
+
+    world = world_factory(num_robots=3, seed=4)
+    env = stacked_env(world, frames=frames)
+    td = env.reset()
+    fs = FrameStack(3, obs_dim=10, frames=frames)
+    fs.reset(np.arange(3), td[OBSERVATION_KEY].numpy())
+    assert np.array_equal(fs.get(), td[STACK_KEY].numpy())
+    for action in ([3, 2, 1], [1, 1, 3], [2, 3, 1], [3, 3, 3]):  # slow moves: nobody finishes
+        td["action"] = torch.tensor(action)
+        td = env.step(td)["next"]
+        fs.push(np.arange(3), td[OBSERVATION_KEY].numpy())
+        assert np.array_equal(fs.get(), td[STACK_KEY].numpy())
+        assert not td["done"].any()
+
+
 def test_each_outcome_is_counted(base_cfg):
     # Facing the left wall 1.5 cm away: the first FF step (1.57 cm) touches it.
     collision = evaluate_layout(base_cfg, T1, [[0.05, 1.0, math.pi]], ConstantPolicy(FF))

@@ -1,12 +1,11 @@
-"""``fbcl validate``: the command end to end once, and bad input caught before any simulation."""
+"""``fbcl validate``: the command end to end once, and bad input caught before any simulation (an
+unknown policy=...: tests/test_config_refusals.py)."""
 
 from __future__ import annotations
 
 import json
 
 import pytest
-from hydra.errors import HydraException
-from omegaconf.errors import OmegaConfBaseException
 
 from fbcl.agents.policy import ConstantPolicy
 from fbcl.commands import validate
@@ -77,11 +76,6 @@ def test_bad_input_fails_before_any_simulation(monkeypatch, overrides, message):
     _no_simulation(monkeypatch)
     with pytest.raises(ConfigError, match=message):
         validate.run(load_config(overrides))
-
-
-def test_unknown_policy_group_fails_at_compose():
-    with pytest.raises((HydraException, OmegaConfBaseException), match="foo"):
-        load_config(["policy=foo"])
 
 
 def test_unknown_layout_is_named_before_the_policy_loads(monkeypatch):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 import time
 
@@ -11,12 +13,44 @@ from hypothesis import strategies as st
 
 from fbcl.layouts.checks import layout_violations
 from fbcl.layouts.generators import KINDS, describe_kinds, normalize
+from fbcl.layouts.generators.schema import fields_of
 from fbcl.layouts.geometry import extent, min_pair_gap, point_distances, wall_gap
 from fbcl.layouts.model import Circle, LayoutError, Rectangle
 from fbcl.layouts.resolve import generate
 
 GOAL = (1.0, 1.0)
 PROPS = settings(max_examples=50, deadline=None)
+
+# One valid config per kind (seeded: a lattice records its seed only).
+EXAMPLES = {
+    "scattered": {"kind": "scattered", "seed": 5, "count": 12, "radius": [0.02, 0.05], "min_gap": 0.1, "wall_gap": 0.1},
+    "grid": {
+        "kind": "grid",
+        "seed": 3,
+        "radius": 0.025,
+        "gap": 0.12,
+        "region": [0.25, 0.25, 1.75, 1.75],
+        "stagger": True,
+    },
+    "mixed": {
+        "kind": "mixed",
+        "seed": 8,
+        "circles": 5,
+        "radius": [0.025, 0.08],
+        "rectangles": 5,
+        "side": [0.04, 0.1],
+        "min_gap": 0.09,
+        "wall_gap": 0.15,
+    },
+    "warehouse": {"kind": "warehouse", "seed": 1, "shelf": [0.4, 0.1], "rows": 5, "cols": 3, "aisle": 0.12},
+}
+RANDOM_KINDS = ("scattered", "mixed")
+FIELDS = [(kind, key) for kind in KINDS for key, *_ in fields_of(KINDS[kind])]
+
+
+def _example(name: str, **changes) -> dict:
+    """The example config of kind ``name`` with ``changes``."""
+    return {**copy.deepcopy(EXAMPLES[name]), **changes}
 
 
 def _common_asserts(layout, cfg):
@@ -29,6 +63,93 @@ def _common_asserts(layout, cfg):
     for o in layout.obstacles:  # rounded to 0.1 mm, as stored
         for v in (o.x, o.y):
             assert round(v, 4) == v
+
+
+def test_every_kind_has_an_example():
+    assert sorted(EXAMPLES) == sorted(KINDS)
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_kind_generates_a_valid_layout_from_a_seed(kind):
+    cfg = _example(kind)
+    layout = generate(cfg, "K")
+    _common_asserts(layout, cfg)
+    assert layout.obstacles
+    assert layout.source["generator"] == {k: v for k, v in normalize(cfg).items() if v is not None}
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_same_seed_same_layout(kind):
+    cfg = _example(kind)
+    layout = generate(cfg, "K")
+    assert generate(copy.deepcopy(cfg), "K") == layout
+    assert generate(layout.source["generator"], "K") == layout  # the recorded, normalized config
+    other = generate(_example(kind, seed=cfg["seed"] + 1), "K")
+    if kind in RANDOM_KINDS:
+        assert other.obstacles != layout.obstacles
+    else:  # a lattice has no randomness
+        assert other.obstacles == layout.obstacles
+
+
+@pytest.mark.parametrize("kind, key", FIELDS)
+def test_a_value_of_the_wrong_type_is_refused_before_any_work(kind, key, monkeypatch):
+    shape = {k: s for k, s, *_ in fields_of(KINDS[kind])}[key]
+    bad = 7 if shape in ("str", "ref") else "wide"
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("built a layout from a config with a bad value")
+
+    monkeypatch.setattr(KINDS[kind], "build", no_work)
+    with pytest.raises(LayoutError) as info:
+        generate(_example(kind, **{key: bad}), "bad")
+    text = str(info.value)
+    assert f"obstacles.generator (BAD): generator.{key}: {bad!r} " in text
+    assert any(word in text for word in ("must be", "is not a")), text
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_an_unknown_key_is_refused_naming_it_and_the_allowed_ones(kind):
+    with pytest.raises(LayoutError) as info:
+        normalize(_example(kind, colour="red"), "bad")
+    text = str(info.value)
+    assert f"unknown field(s) ['colour'] for a {kind!r} generator; allowed: " in text
+    assert all(repr(key) in text for key, *_ in fields_of(KINDS[kind]))
+
+
+@pytest.mark.parametrize(
+    "kind, key, value, fragment",
+    [
+        ("scattered", "min_gap", -0.1, "must be >= 0 (m)"),
+        ("scattered", "count", -1, "must be >= 0"),
+        ("scattered", "radius", [0.0, 0.03], "must be > 0 (m)"),
+        ("scattered", "max_attempts", 0, "must be >= 1"),
+        ("grid", "gap", -0.1, "must be >= 0 (m)"),
+        ("grid", "radius", 0.0, "must be > 0 (m)"),
+        ("grid", "decimals", 12, "must lie in [0, 9]"),
+        ("mixed", "rectangles", -2, "must be >= 0"),
+        ("mixed", "side", -0.05, "must be > 0 (m)"),
+        ("mixed", "wall_gap", -0.1, "must be >= 0 (m)"),
+        ("warehouse", "rows", 0, "must be >= 1"),
+        ("warehouse", "aisle", -0.1, "must be >= 0 (m)"),
+        ("warehouse", "shelf", [0.4, 0.0], "must be > 0 (m)"),
+        ("warehouse", "orientation", "diagonal", "allowed: ['horizontal', 'vertical']"),
+    ],
+)
+def test_an_out_of_range_value_is_refused_naming_the_key(kind, key, value, fragment):
+    with pytest.raises(LayoutError) as info:
+        normalize(_example(kind, **{key: value}), "bad")
+    text = str(info.value)
+    assert text.startswith(f"obstacles.generator (bad): generator.{key}: ") and fragment in text, text
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_required_field_is_refused_when_missing(kind):
+    required = [key for key, _, default, _ in fields_of(KINDS[kind]) if default is dataclasses.MISSING]
+    for key in required[1:]:  # without a kind, no kind is known
+        cfg = _example(kind)
+        cfg.pop(key, None)
+        with pytest.raises(LayoutError, match=rf"generator\.{key} is missing for a '{kind}' generator"):
+            normalize(cfg, "bad")
 
 
 @PROPS
@@ -253,12 +374,13 @@ def test_bad_generator_configs(cfg, fragments):
         assert fragment in str(info.value), str(info.value)
 
 
-def test_every_kind_documents_its_fields():
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_kind_documents_its_fields(kind):
     text = describe_kinds()
-    for kind, spec in KINDS.items():
-        assert f"{kind}:" in text
-        for key, (_, _, doc) in spec.items():
-            assert doc and key in text
+    assert f"{kind}:" in text
+    for f in dataclasses.fields(KINDS[kind]):
+        assert f.metadata["doc"] and f"  {f.name} (" in text
+    assert list(normalize(_example(kind))) == [f.name for f in dataclasses.fields(KINDS[kind])]
     assert normalize({"kind": "grid", "radius": 0.02, "gap": 0.1, "region": [0, 0, 1, 1]})["seed"] == 0
 
 

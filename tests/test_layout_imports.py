@@ -29,32 +29,68 @@ PACKAGE = Path(fbcl.layouts.__file__).parent
 ORDER = ["model", "geometry", "checks", "generators", "mutate", "resolve", "suite", "render"]
 
 
-def _layouts_imports(path: Path) -> set[str]:
-    """fbcl.layouts modules imported anywhere in a file (module level or inside functions)."""
+# Inside fbcl.layouts.generators: the shared schema, then placement, then one module per kind
+# (which import neither each other nor the package), then the package's registry.
+GENERATOR_ORDER = ["schema", "placement", "grid", "mixed", "scattered", "warehouse", "__init__"]
+GENERATOR_KINDS = {"grid", "mixed", "scattered", "warehouse"}
+
+
+def _imported_names(path: Path) -> set[str]:
+    """Every dotted name a file imports anywhere (module level or inside functions)."""
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and node.module:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            out.update([node.module] + [f"{node.module}.{a.name}" for a in node.names])
         elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        else:
-            continue
-        for name in names:
-            if name.startswith("fbcl.world"):
-                out.add(name)
-            elif name.startswith("fbcl.layouts."):
-                out.add(name.split(".")[2])
+            out.update(a.name for a in node.names)
     return out
 
 
+def _layouts_imports(path: Path) -> set[str]:
+    """fbcl.layouts modules (a package counts as one) and fbcl.world modules a file imports."""
+    out = set()
+    for name in _imported_names(path):
+        if name.startswith("fbcl.world"):
+            out.add(name)
+        elif name.startswith("fbcl.layouts."):
+            out.add(name.split(".")[2])
+    return out
+
+
+def _files(name: str) -> list[Path]:
+    """The files of a module of fbcl.layouts, or of a package in it."""
+    package = PACKAGE / name
+    return sorted(package.glob("*.py")) if package.is_dir() else [PACKAGE / f"{name}.py"]
+
+
 def test_layouts_modules_form_a_dag_below_the_world():
-    modules = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
+    modules = sorted(
+        [p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"]
+        + [p.parent.name for p in PACKAGE.glob("*/__init__.py")]
+    )
     assert sorted(ORDER) == modules  # a new module takes its place in ORDER
     for i, name in enumerate(ORDER):
-        imported = _layouts_imports(PACKAGE / f"{name}.py") - {name}
+        imported = set().union(*(_layouts_imports(f) for f in _files(name))) - {name}
         assert not {m for m in imported if m.startswith("fbcl.world")}, name
         back = imported - set(ORDER[:i])
         assert not back, f"fbcl.layouts.{name} imports {sorted(back)}, which come after it"
+
+
+def test_generator_modules_form_a_dag():
+    package = PACKAGE / "generators"
+    assert sorted(GENERATOR_ORDER) == sorted(p.stem for p in package.glob("*.py"))
+    for i, name in enumerate(GENERATOR_ORDER):
+        inside = {
+            n.removeprefix("fbcl.layouts.generators.").split(".")[0]
+            for n in _imported_names(package / f"{name}.py")
+            if n.startswith("fbcl.layouts.generators.")
+        }
+        inside &= set(GENERATOR_ORDER)  # a name imported from a module, not a module, drops out
+        assert "fbcl.layouts.generators" not in _imported_names(package / f"{name}.py"), name
+        back = inside - set(GENERATOR_ORDER[:i])
+        assert not back, f"fbcl.layouts.generators.{name} imports {sorted(back)}, which come after it"
+        if name in GENERATOR_KINDS:
+            assert not inside & GENERATOR_KINDS, f"the {name} kind imports another kind"
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,6 @@
 """Parallel sweeps: fbcl's launcher presets, and one local ``mlflow server`` in front of a SQLite
-store for jobs that run at once (fbcl.tracking.server). Real servers, processes and sweeps."""
+store for jobs that run at once (fbcl.tracking.server; around a ``-m`` sweep,
+fbcl.commands.parallel_sweep). Real servers, processes and sweeps."""
 
 from __future__ import annotations
 
@@ -14,21 +15,14 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
-from hydra._internal.utils import get_args_parser
 from mlflow import MlflowClient
 
+from fbcl.commands.hydra_internals import parse_args
+from fbcl.commands.parallel_sweep import _with_tracking_uri, parallel_tracking
 from fbcl.config.loader import conf_dir
 from fbcl.config.schema import register_configs
 from fbcl.tracking import TAG_PARENT, TAG_ROLE
-from fbcl.tracking.server import (
-    ENV_SERVED,
-    _with_tracking_uri,
-    launcher_name,
-    local_server,
-    needs_single_writer,
-    parallel_tracking,
-    served_store,
-)
+from fbcl.tracking.server import ENV_SERVED, launcher_name, local_server, needs_single_writer, served_store
 
 pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
@@ -104,10 +98,10 @@ def test_launcher_names():
 )
 def test_the_server_uri_goes_among_the_overrides(argv, expected):
     uri = "http://127.0.0.1:5123"
-    overrides = get_args_parser().parse_args(argv).overrides
+    overrides = parse_args(argv).overrides
     new = _with_tracking_uri(argv, overrides, uri)
     assert new == [w.replace("URI", f"logger.tracking_uri={uri}") for w in expected]
-    parsed = get_args_parser().parse_args(new)  # Hydra's parser still takes it, the URI as an override
+    parsed = parse_args(new)  # Hydra's parser still takes it, the URI as an override
     assert [o for o in parsed.overrides if "logger.tracking_uri=" in o] == [
         w.replace("URI", f"logger.tracking_uri={uri}") for w in expected if "URI" in w
     ]
@@ -172,7 +166,7 @@ def test_slurm_jobs_get_the_store_made_but_no_local_server(tmp_path, caplog):
     experiment exist before any job starts (so the jobs do not race creating the tables)."""
     db = tmp_path / "m.db"
     argv = ["-m", "seed=0,1", "hydra/launcher=submitit", f"logger.tracking_uri=sqlite:///{db}"]
-    with caplog.at_level(logging.WARNING, logger="fbcl.tracking.server"):
+    with caplog.at_level(logging.WARNING, logger="fbcl.commands.parallel_sweep"):
         with parallel_tracking(argv) as got:
             assert got == argv
     assert "cannot reach a local MLflow server" in caplog.text
@@ -183,7 +177,7 @@ def test_ray_on_a_remote_cluster_gets_no_local_server(tmp_path, monkeypatch, cap
     monkeypatch.setenv("RAY_ADDRESS", "ray://head.invalid:10001")  # only read, never connected to
     db = tmp_path / "m.db"
     argv = ["-m", "seed=0,1", "hydra/launcher=ray", f"logger.tracking_uri=sqlite:///{db}"]
-    with caplog.at_level(logging.WARNING, logger="fbcl.tracking.server"):
+    with caplog.at_level(logging.WARNING, logger="fbcl.commands.parallel_sweep"):
         with parallel_tracking(argv) as got:
             assert got == argv and not _server_pids(db)
     assert "cannot reach a local MLflow server" in caplog.text

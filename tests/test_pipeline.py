@@ -211,6 +211,15 @@ def test_a_stage_fans_out_and_a_rerun_skips_every_finished_job(
     )
     first = run(str(path))
     assert [j["status"] for j in first["stages"]["apf"]] == ["ran", "ran"]
+    from mlflow import MlflowClient
+
+    experiment = MlflowClient(f"sqlite:///{store}").get_experiment_by_name("fbcl")
+    assert experiment.tags["mlflow.experimentKind"] == "custom_model_development"  # the UI opens on the runs
+    out = capsys.readouterr().out  # how to open the runs table, as a run says how to open the run
+    runs_table = f"(then open http://127.0.0.1:5000/#/experiments/{experiment.experiment_id}/runs)"
+    assert f"[pipeline] tiny: MLflow run {first['run_id']} FINISHED (experiment 'fbcl'), its runs: " in out
+    assert f"mlflow ui --backend-store-uri sqlite:///{store}  {runs_table}" in out
+    assert not [p.name for p in (tmp_path / "outputs" / "pipelines" / "tiny").iterdir() if p.name.startswith(".")]
     runs = _runs(store)
     assert len(runs) == 3  # the parent and its two jobs
     parent = next(r for r in runs if r.data.tags.get("fbcl.role") == "pipeline")
@@ -324,8 +333,15 @@ def _tiny() -> str:
 
     from fbcl.tracking import flatten
 
-    smoke = flatten(OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "experiment" / "smoke.yaml")))
-    keys = [f"{k}={override_value(v)}" for k, v in smoke.items()]
+    preset = OmegaConf.to_container(OmegaConf.load(REPO / "conf" / "experiment" / "smoke.yaml"))
+    assert isinstance(preset, dict)
+    # the preset's own defaults (`- override /test: smoke`) as group choices (`test=smoke`)
+    groups = [
+        f"{g.removeprefix('override').strip().lstrip('/')}={v}"
+        for d in preset.pop("defaults", [])
+        for g, v in d.items()
+    ]
+    keys = groups + [f"{k}={override_value(v)}" for k, v in flatten(preset).items()]
     keys += ["validation.envs=[v1]", "validation.max_starts=2", "curriculum.max_rounds=1"]
     return "overrides=[" + ",".join(f'"{k}"' for k in keys) + "]"
 

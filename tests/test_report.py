@@ -12,6 +12,7 @@ import io
 import json
 
 import pytest
+from conftest import smoke_cfg
 from hydra.errors import HydraException
 
 from fbcl.commands import report, train, validate
@@ -24,7 +25,6 @@ from fbcl.tracking import Tracker
 from fbcl.tracking.params import hash_of, resolved_container
 
 PNG = b"\x89PNG\r\n\x1a\n"
-SMOKE = ["experiment=smoke", "torch_threads=1"]
 
 
 def _client(uri: str):
@@ -99,16 +99,16 @@ def store(tmp_path_factory):
     final pass; tests/test_train.py covers it). Made in the store's own directory (the trainer
     keeps its state under outputs/ of the working directory)."""
     root = tmp_path_factory.mktemp("report_store")
-    uri = f"sqlite:///{root}/m.db"
-    base = [*SMOKE, f"logger.tracking_uri={uri}", "validation.max_starts=4", "agent.frames_per_round=256"]
+    uri = f"sqlite:///{root}/mlflow.db"  # smoke_cfg's store
+    base = ["validation.max_starts=4", "agent.frames_per_round=256"]
     with pytest.MonkeyPatch.context() as patch:
         patch.chdir(root)
-        validate.run(load_config([*base, "policy=apf"]))
+        validate.run(smoke_cfg(root, *base, "policy=apf"))
         client = _client(uri)
         (apf,) = client.search_runs(
             [client.get_experiment_by_name("fbcl").experiment_id], "tags.`fbcl.command` = 'validate'"
         )
-        single = train.run(load_config([*base, "curriculum=single", "obstacles=t1", "curriculum.max_rounds=1"]))
+        single = train.run(smoke_cfg(root, *base, "curriculum=single", "obstacles=t1", "curriculum.max_rounds=1"))
     return {"uri": uri, "apf": apf.info.run_id, "single": single["run_id"]}
 
 
@@ -143,8 +143,10 @@ def test_table4_from_runs_the_commands_made(store, tmp_path):
     out_dir = tmp_path / "pipelines" / "paper"
     result = report.run(_report_cfg(store["uri"], "table4", _table4_runs(store), f"report.out_dir={out_dir}"))
     assert result["kind"] == "table4"
-    assert result["files"] == [str(out_dir / name) for name in ("table4.md", "table4.csv", "table4.png")]
+    names = ("table4.md", "table4.csv", "table4.png", "table4_curves.png")
+    assert result["files"] == [str(out_dir / name) for name in names]
     assert (out_dir / "table4.png").read_bytes()[:8] == PNG
+    assert (out_dir / "table4_curves.png").read_bytes()[:8] == PNG  # the train run's rounds
 
     client = _client(store["uri"])
     # the cells are what the runs logged: final/<ENV>/success_rate (train), val/<ENV>/... (validate)
@@ -174,6 +176,7 @@ def test_table4_from_runs_the_commands_made(store, tmp_path):
         "report/table4.md",
         "report/table4.csv",
         "report/table4.png",
+        "report/table4_curves.png",
     }
 
 
@@ -287,7 +290,13 @@ def test_sweep_by_stage_keeps_the_pipelines_order_and_tables_the_failures(tmp_pa
     out_dir = tmp_path / "sweep"
     result = report.run(_report_cfg(uri, "sweep", runs, "report.by=[stage]", f"report.out_dir={out_dir}"))
     assert [g["by"] for g in result["table"]["groups"]] == [{"stage": "one_ray"}, {"stage": "cone"}]
-    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.md", "sweep_failures.csv"]
+    assert sorted(p.name for p in out_dir.iterdir()) == [
+        "sweep.csv",
+        "sweep.json",
+        "sweep.md",
+        "sweep.png",
+        "sweep_failures.csv",
+    ]
     rows = _csv(out_dir / "sweep_failures.csv")
     assert [(r["stage"], r["layout"], r["runs"]) for r in rows] == [("one_ray", "V2", "2"), ("cone", "V1", "1")]
     assert float(rows[0]["collision_mean"]) == 1.5 and float(rows[0]["hit_rectangle_corner_mean"]) == 1.0
@@ -305,7 +314,7 @@ def test_sweep_without_pass_json_writes_no_failure_table(tmp_path):
     run_id = synthetic_run(uri, "train", ["validation.envs=[v1]"], train_metrics({"V1": 0.5}), decisions=[])
     out_dir = tmp_path / "sweep"
     report.run(_report_cfg(uri, "sweep", {"train": [run_id]}, f"report.out_dir={out_dir}"))
-    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.md"]
+    assert sorted(p.name for p in out_dir.iterdir()) == ["sweep.csv", "sweep.json", "sweep.md", "sweep.png"]
     assert "Failures" not in (out_dir / "sweep.md").read_text()
 
 
@@ -577,7 +586,12 @@ def test_fbcl_report_on_the_command_line(store, tmp_path, fbcl_cli):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "| layout | APF | T1 | T2 | T3 | T4 | Proposed |" in proc.stdout
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["table4.csv", "table4.md", "table4.png"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "table4.csv",
+        "table4.md",
+        "table4.png",
+        "table4_curves.png",
+    ]
     proc = fbcl_cli(
         "report", "report=table4", runs, "robot.diameter=0.1", f"logger.tracking_uri={store['uri']}", cwd=tmp_path
     )

@@ -17,10 +17,12 @@ from fbcl.config.tracking import LoggerConfig
 from fbcl.errors import ConfigError
 from fbcl.tracking import (
     CONFIG_ARTIFACT,
+    EXPERIMENT_KIND,
     TAG_COMMAND,
     TAG_CONFIG_HASH,
     TAG_CURRICULUM,
     TAG_ERROR,
+    TAG_EXPERIMENT_KIND,
     TAG_GIT_COMMIT,
     TAG_OUTPUT_DIR,
     TAG_PARENT,
@@ -33,6 +35,7 @@ from fbcl.tracking import (
     logger_config,
     resolve_artifact_uri,
     resolve_tracking_uri,
+    ui_command,
 )
 
 DECISIONS = "curriculum/decisions.jsonl"
@@ -108,6 +111,32 @@ def test_logger_defaults_without_logger_node():
     assert logger_config({"logger": {"experiment": "x"}}).experiment == "x"
     with pytest.raises(ConfigError, match="logger"):
         logger_config({"logger": {"tracking_urii": "x"}})
+
+
+def test_experiments_open_on_their_runs(make_cfg, store, request):
+    """MLflow 3's UI opens an experiment without a kind on GenAI onboarding: fbcl's are training runs."""
+    client = MlflowClient(store)
+    with Tracker(make_cfg(), "train") as tracker:  # the experiment is new: created with its kind
+        pass
+    assert client.get_experiment(tracker.experiment_id).tags[TAG_EXPERIMENT_KIND] == EXPERIMENT_KIND
+    assert EXPERIMENT_KIND == "custom_model_development"
+    bare = client.create_experiment(f"{request.node.name}-bare")  # made before fbcl tagged its experiments
+    with Tracker(make_cfg(logger__experiment=f"{request.node.name}-bare"), "train"):
+        pass
+    assert client.get_experiment(bare).tags[TAG_EXPERIMENT_KIND] == EXPERIMENT_KIND
+    genai = client.create_experiment(f"{request.node.name}-genai", tags={TAG_EXPERIMENT_KIND: "genai_development"})
+    with Tracker(make_cfg(logger__experiment=f"{request.node.name}-genai"), "train"):
+        pass
+    assert client.get_experiment(genai).tags[TAG_EXPERIMENT_KIND] == "genai_development"  # someone's own kind stays
+
+
+def test_ui_lines_name_a_run_or_the_runs_table():
+    sqlite = "sqlite:////data/m.db"
+    assert ui_command(sqlite, "3", "abc") == (
+        "mlflow ui --backend-store-uri sqlite:////data/m.db  (then open http://127.0.0.1:5000/#/experiments/3/runs/abc)"
+    )
+    assert ui_command(sqlite, "3").endswith("(then open http://127.0.0.1:5000/#/experiments/3/runs)")
+    assert ui_command("http://tracking.example:5000/", "3") == "open http://tracking.example:5000/#/experiments/3/runs"
 
 
 # -- params and hash (no store) -----------------------------------------------------------------
@@ -220,7 +249,7 @@ def test_sigterm_kills_run(make_cfg):
     ],
 )
 def test_exit_status(exc, status):
-    from fbcl.tracking.tracker import exit_status
+    from fbcl.tracking.exits import exit_status
 
     assert exit_status(exc)[0] == status
 

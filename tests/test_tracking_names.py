@@ -27,6 +27,7 @@ from fbcl.tracking import (
     default_run_name,
     find_finished_run,
     git_commit,
+    provenance,
     resolved_container,
     run_description,
 )
@@ -99,16 +100,16 @@ def scratch_repo(tmp_path, monkeypatch):
     (repo / "a.py").write_text("x = 1\n")
     _git(repo, "add", ".")
     _git(repo, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "one")
-    monkeypatch.setattr(tracker_module, "_REPO", repo.resolve())
+    monkeypatch.setattr(provenance, "_REPO", repo.resolve())
 
     def fresh() -> str:
-        tracker_module.git_commit.cache_clear()
-        tracker_module.code_version.cache_clear()
-        return tracker_module.code_version()
+        provenance.git_commit.cache_clear()
+        provenance.code_version.cache_clear()
+        return provenance.code_version()
 
     yield repo, fresh
-    tracker_module.git_commit.cache_clear()
-    tracker_module.code_version.cache_clear()
+    provenance.git_commit.cache_clear()
+    provenance.code_version.cache_clear()
 
 
 def test_code_version_says_commit_and_uncommitted_changes(scratch_repo):
@@ -129,16 +130,16 @@ def test_code_version_says_commit_and_uncommitted_changes(scratch_repo):
     assert fresh() == untracked  # the same tree, the same version
     calls = []
     real_run = subprocess.run
-    tracker_module.subprocess.run = lambda *a, **k: calls.append(a) or real_run(*a, **k)
+    provenance.subprocess.run = lambda *a, **k: calls.append(a) or real_run(*a, **k)
     try:
-        assert tracker_module.code_version() == untracked and not calls  # once per process
+        assert provenance.code_version() == untracked and not calls  # once per process
     finally:
-        tracker_module.subprocess.run = real_run
+        provenance.subprocess.run = real_run
 
 
 def test_code_version_outside_a_checkout(tmp_path, scratch_repo, monkeypatch):
     _, fresh = scratch_repo
-    monkeypatch.setattr(tracker_module, "_REPO", tmp_path / "nowhere")
+    monkeypatch.setattr(provenance, "_REPO", tmp_path / "nowhere")
     assert fresh() == "unknown"
 
 
@@ -228,7 +229,8 @@ def test_train_run_name_description_and_logged_model(tmp_path):
     assert run.data.tags[TAG_STAGE] == "smoke"
     described = run.data.tags[TAG_DESCRIPTION]
     rates = " ".join(f"{name} {rate:.3f}" for name, rate in result.final.items())
-    assert described.startswith(f"{rates} mean {result.mean_success_rate:.3f}; 3 rounds, 3 training layouts")
+    assert described.startswith(f"{rates} mean {result.mean_success_rate:.3f}; ")
+    assert "; 3 rounds, 3 training layouts" in described  # after the held-out test's figures, when it ran
     assert "1536 frames" in described and described.endswith("budget: max_rounds=3 reached (round 3)")
 
     # the final network, listed under the run's logged models and loadable without fbcl's classes

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import subprocess
 import sys
@@ -58,14 +59,15 @@ def _as_hydra_job(overrides: list[str], sweep_dir: Path, num: int, mode: RunMode
     return job
 
 
-def test_sweep_jobs_share_one_parent(tmp_path, uri, request):
+def test_sweep_jobs_share_one_parent(tmp_path, uri, request, caplog):
     sweep = tmp_path / "multirun" / "2026-01-01" / "12-00-00"
     children = []
     for num, seed in enumerate((0, 1)):
         cfg = _as_hydra_job([*_logger(uri, request), f"seed={seed}"], sweep, num)
-        with Tracker(cfg, "train") as tracker:
-            active = mlflow.active_run()
-            assert active.info.run_id == tracker.run_id  # the parent is never the active run
+        with caplog.at_level(logging.INFO, logger="fbcl.tracking.tracker"):
+            with Tracker(cfg, "train") as tracker:
+                active = mlflow.active_run()
+                assert active.info.run_id == tracker.run_id  # the parent is never the active run
         children.append(tracker)
     client = MlflowClient(uri)
     parents = {client.get_run(c.run_id).data.tags[TAG_PARENT] for c in children}
@@ -76,6 +78,11 @@ def test_sweep_jobs_share_one_parent(tmp_path, uri, request):
     child = client.get_run(children[0].run_id)
     assert child.data.tags[TAG_SWEEP_DIR] == str(sweep)
     assert child.data.tags["mlflow.runName"] == "train feedback seed=0 p=0.99"  # seed said once, logger.* left out
+    # as a run ends with how to open it, the sweep's last job ends with how to open the sweep's runs
+    runs_table = f"http://127.0.0.1:5000/#/experiments/{child.info.experiment_id}/runs)"
+    last = caplog.messages[-1]
+    assert last.startswith(f"MLflow sweep run {parent.info.run_id} FINISHED (experiment {request.node.name!r}), ")
+    assert last.endswith(f"its runs: mlflow ui --backend-store-uri {uri}  (then open {runs_table}")
 
     # another sweep gets another parent; a failing job marks its parent FAILED
     other = tmp_path / "multirun" / "2026-01-01" / "13-00-00"
@@ -132,6 +139,9 @@ def test_real_hydra_multirun(tmp_path, uri, request):
     assert "mlflow ui --backend-store-uri" in proc.stdout + proc.stderr
     client = MlflowClient(uri)
     exp = client.get_experiment_by_name(request.node.name)
+    assert exp.tags["mlflow.experimentKind"] == "custom_model_development"
+    last = (proc.stdout + proc.stderr).strip().splitlines()[-1]
+    assert "MLflow sweep run" in last and f"#/experiments/{exp.experiment_id}/runs)" in last
     runs = client.search_runs([exp.experiment_id])
     parents = [r for r in runs if r.data.tags.get(TAG_ROLE) == "sweep"]
     jobs = [r for r in runs if r.data.tags.get(TAG_ROLE) != "sweep"]
@@ -147,7 +157,7 @@ def test_real_hydra_multirun(tmp_path, uri, request):
 
 def test_parallel_jobs_keep_the_oldest_parent(tmp_path, uri, request, monkeypatch):
     """Two processes that both found no parent both create one: every job settles on the oldest."""
-    import fbcl.tracking.tracker as tracker_module
+    import fbcl.tracking.parents as parents_module
 
     sweep = tmp_path / "sweep"
     first = _as_hydra_job([*_logger(uri, request), "seed=0"], sweep, 0)
@@ -156,13 +166,13 @@ def test_parallel_jobs_keep_the_oldest_parent(tmp_path, uri, request, monkeypatc
     client = MlflowClient(uri)
     oldest = client.get_run(job0.run_id).data.tags[TAG_PARENT]
 
-    real_search, calls = tracker_module.search, []
+    real_search, calls = parents_module.search, []
 
     def search_missing_first(*args, **kwargs):  # job 1 looks before job 0's parent is visible
         calls.append(1)
         return [] if len(calls) == 1 else real_search(*args, **kwargs)
 
-    monkeypatch.setattr(tracker_module, "search", search_missing_first)
+    monkeypatch.setattr(parents_module, "search", search_missing_first)
     second = _as_hydra_job([*_logger(uri, request), "seed=1"], sweep, 1)
     with Tracker(second, "train") as job1:
         pass
@@ -177,7 +187,7 @@ def test_a_job_waits_for_the_sweep_lock_and_finds_the_parent(tmp_path, uri, requ
     holds it (between its look-up and its creation) waits, then takes that job's parent."""
     import threading
 
-    from fbcl.tracking.tracker import _sweep_lock
+    from fbcl.tracking.parents import sweep_lock
 
     sweep = tmp_path / "sweep"
     job = _as_hydra_job([*_logger(uri, request), "seed=1"], sweep, 1)
@@ -189,7 +199,7 @@ def test_a_job_waits_for_the_sweep_lock_and_finds_the_parent(tmp_path, uri, requ
         with Tracker(job, "train") as tracker:
             result["run"] = tracker.run_id
 
-    with _sweep_lock(sweep):
+    with sweep_lock(sweep):
         waiting = threading.Thread(target=second_job)
         waiting.start()
         waiting.join(timeout=2.0)

@@ -1,4 +1,5 @@
-"""`fbcl train` end to end on smoke budgets: the loop, its records, resume, and bad configs."""
+"""`fbcl train` end to end on smoke budgets: the loop, its records, resume, restarts, extra layouts and
+their files, the training sensor (the config's refusals: tests/test_config_refusals.py)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 import torch
 from conftest import smoke_cfg
 
+from fbcl.agents.dqn import load_greedy_policy
 from fbcl.config.agent import AgentConfig
 from fbcl.config.schema import FbclConfig
 from fbcl.errors import ConfigError
@@ -232,41 +234,6 @@ def test_final_pass_scores_the_furthest_validated_round_or_the_last(
         assert result.last is None and "last/mean_success_rate" not in run.data.metrics
 
 
-@pytest.mark.parametrize(
-    "override, message",
-    [
-        ("curriculum.final_network=middle", "curriculum.final_network"),
-        ("curriculum.p_success=1.5", "p_success"),
-        ("curriculum.p_success=0", "p_success"),
-        ("curriculum.n_train=0", "n_train"),
-        ("validation.envs=[]", "validation.envs"),
-        ("validation.envs=[v1,nosuchlayout]", "nosuchlayout"),
-        ("agent.eps_final=1.5", "agent.eps_final"),
-        ("agent.batch_size=0", "agent.batch_size"),
-        ("agent.frames_per_round=-5", "agent.frames_per_round"),
-        ("curriculum.max_frames=0", "max_frames"),
-        ("logger.train_metrics_every=0", "logger.train_metrics_every"),
-        ("torch_threads=-1", "torch_threads"),
-        ("curriculum.extra_fraction=1.0", "curriculum.extra_fraction"),
-        ("curriculum.extra_fraction=-0.1", "curriculum.extra_fraction"),
-        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[]"), "curriculum.extra_layouts is empty"),
-        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[mixed_example,nosuchlayout]"), "nosuchlayout"),
-        (("curriculum.extra_fraction=0.25", "curriculum.extra_layouts=[V4]"), "is a validation layout"),
-        # 0.05 of 8 robots is 0 robots for two layouts
-        (
-            ("curriculum.extra_fraction=0.05", "curriculum.extra_layouts=[mixed_example,warehouse_vertical]"),
-            "each needs at least one",
-        ),
-    ],
-)
-def test_bad_config_fails_before_any_training(tmp_path, monkeypatch, override, message):
-    monkeypatch.chdir(tmp_path)
-    overrides = override if isinstance(override, tuple) else (override,)
-    with pytest.raises(ConfigError, match=message):
-        train(smoke_cfg(tmp_path, *overrides))
-    assert not (tmp_path / "mlflow.db").exists()  # no run was started
-
-
 @pytest.mark.parametrize("fraction", ["0.25", "0.0"])  # listed layouts are checked even while off
 def test_an_extra_layout_file_holding_a_validation_layout_is_refused(tmp_path, monkeypatch, fraction):
     import dataclasses
@@ -307,10 +274,44 @@ def test_extra_layouts_train_a_share_of_the_robots_every_round(tmp_path, monkeyp
     assert stored == ["layouts/extra/MIXED_EXAMPLE.yaml", "layouts/extra/WAREHOUSE_VERTICAL.yaml"]
 
 
-def test_fixed_curriculum_naming_a_missing_layout_is_refused(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    with pytest.raises(ConfigError, match="t9"):
-        train(smoke_cfg(tmp_path, "curriculum=fixed", "curriculum.layouts=[t1,t9]"))
+def test_a_run_restarts_with_fresh_networks_and_scores_its_furthest(tmp_path):
+    """curriculum.restart_after: a feedback run that has not passed every validation layout after
+    so many rounds starts over in T1 with a fresh network, keeping its furthest network for the
+    final pass."""
+    result = train(smoke_cfg(tmp_path, "curriculum.restart_after=1", "curriculum.max_rounds=3"))
+    actions = [(d["action"], d["training_env"], d["attempt"]) for d in result.decisions]
+    # the smoke net passes nothing in one round: every round ends its attempt, the last its budget
+    assert actions == [("restart", "T1", 1), ("restart", "T1", 2), ("budget", "T1", 3)]
+    assert result.attempts == 3 and result.training_layouts == ["T1"]
+
+    client = _client(tmp_path)
+    run = client.get_run(result.run_id)
+    assert run.data.metrics["final/attempts"] == 3
+    assert [m.value for m in client.get_metric_history(result.run_id, "curriculum/attempt")] == [1, 2, 3]
+    assert "3 attempts" in run.data.tags["mlflow.note.content"]
+    nets = []
+    for n in (1, 2, 3):
+        path = client.download_artifacts(result.run_id, f"checkpoints/round_{n:03d}.pt", str(tmp_path / f"r{n}"))
+        state = torch.load(path, weights_only=True)
+        nets.append(state["q_network"])
+        assert state["counters"]["frames"] == n * 512  # the run's totals go on across attempts
+    # each attempt trained a network of its own (not one network trained on)
+    first_layer = [k for k in nets[0] if k.endswith("weight")][0]
+    assert not torch.equal(nets[0][first_layer], nets[1][first_layer])
+    assert not torch.equal(nets[1][first_layer], nets[2][first_layer])
+    # the final pass scored the furthest round's network, which may be an earlier attempt's
+    final = torch.load(result.checkpoint, weights_only=True)["q_network"]
+    assert torch.equal(final[first_layer], nets[result.final_round - 1][first_layer])
+    local = client.download_artifacts(result.run_id, "curriculum/decisions.jsonl", str(tmp_path))
+    assert [json.loads(line)["attempt"] for line in open(local)] == [1, 2, 3]
+
+
+def test_a_run_trains_validates_and_scores_with_a_longer_observation_stack(tmp_path):
+    """agent.frame_stack: the states the network sees, in training, validation and the checkpoint."""
+    result = train(smoke_cfg(tmp_path, "agent.frame_stack=4", "curriculum.max_rounds=1"))
+    policy = load_greedy_policy(result.checkpoint, None, 6, state_dim=10)
+    assert policy.frames == 4 and policy.q_network[1][0].in_features == 40
+    assert set(result.final) == {"V1", "V4"}
 
 
 def test_unknown_curriculum_kind_fails_at_compose(tmp_path, fbcl_cli):
@@ -362,8 +363,8 @@ def test_multirun_sweep_is_a_parent_run_with_children(tmp_path, fbcl_cli):
 
 
 def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tmp_path, monkeypatch):
-    """robot.train_sensor_*: every training world casts the training cone, every validation and
-    final-pass world the robot's own (the defaults' middle ray against the cone's 3 rays)."""
+    """robot.train_sensor_*: every training world casts the training cone, every validation,
+    final-pass and test-pass world the robot's own (the defaults' middle ray against the cone's 3 rays)."""
     from fbcl.world import arena
 
     monkeypatch.chdir(tmp_path)
@@ -377,5 +378,6 @@ def test_a_training_sensor_trains_with_its_rays_and_validates_with_the_robots(tm
     monkeypatch.setattr(arena.World, "__init__", spy)
     result = train(smoke_cfg(tmp_path))
     assert result.rounds == 3
-    # T: the curriculum's layouts, M and W: the extra layouts (mixed_example, warehouse_vertical)
-    assert rays_by_layout == {"T": {1}, "M": {1}, "W": {1}, "V": {3}}
+    # T: the curriculum's layouts, M and W: the extra layouts (mixed_example, warehouse_vertical);
+    # V: validation and the final pass; H: the held-out test pass (conf/test/smoke.yaml)
+    assert rays_by_layout == {"T": {1}, "M": {1}, "W": {1}, "V": {3}, "H": {3}}

@@ -18,7 +18,7 @@ world:
   max_steps: 1000              # T_step
   goal_radius: 0.1             # ε_goal
   reward:
-    progress_weight: 100.0     # ω: not in the paper; 100 (the pre-study's value with γ 0.95, docs/architecture.md)
+    progress_weight: 100.0     # ω: not in the paper; 100, the pre-study's value with γ 0.95
     immobile: 0.0              # the paper gives no reward for a local minimum (the CPU profile's -100 is off)
 agent:
   eps_init: 1.0                # ε_init: not in the paper (Table 3 leaves it blank)
@@ -28,7 +28,7 @@ agent:
   frames_per_round: 40000
 mutation:
   sigma_n: 8.0                 # σ_n² = 64
-  sigma_x: 0.1                 # printed σ_x² = 0.1 m², read as a std (see conf/mutation/paper.yaml)
+  sigma_x: 0.1                 # m: printed σ_x² = 0.1 m², read as a std
   sigma_y: 0.1
   sigma_r: 0.01
 robot:                         # the paper's sensor: one ray per sensor (Webots' e-puck), in training and at validation

@@ -1,6 +1,8 @@
 # @package _global_
-# Tiny budgets so any command runs end to end in well under a minute (tests, first looks).
-# Not a result: the network is small and trains for seconds.
+# Tiny budgets so any command runs end to end quickly (tests, first looks).
+# Not a result: the network is small and trains 512 frames per round, 3 rounds at most.
+defaults:
+  - override /test: smoke   # a tiny test pass (conf/test/smoke.yaml), so tests see one
 agent:
   hidden: [32, 32]
   batch_size: 64

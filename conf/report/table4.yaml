@@ -1,5 +1,8 @@
 # The paper's Table 4 (VI-B): success per validation layout V1..V9 and method, fbcl's numbers and
-# the paper's below them. `fbcl report report=table4 'report.runs={apf:[ID],single:[ID,...],proposed:[ID,...]}'`;
+# the paper's below them, each mean with its 95 % bootstrap interval over seeds and the pass rate
+# over seeds (every layout >= P_success) with its Wilson interval; table4.png (the means with their
+# intervals beside the paper's) and table4_curves.png (validation success per curriculum round).
+# `fbcl report report=table4 'report.runs={apf:[ID],single:[ID,...],proposed:[ID,...]}'`;
 # the pipeline runner fills report.runs with the runs of the stages below.
 kind: table4
 runs: null                # stage -> [MLflow run ids]: apf, single, proposed
@@ -19,3 +22,8 @@ columns:
   - {label: T4, stage: single, param: obstacles.name, value: T4, paper: T4}
   # the feedback curriculum: `fbcl train` (curriculum=feedback), seeds
   - {label: Proposed, stage: proposed, paper: Proposed}
+# Stages of other stored pipelines to add as columns after these: [{pipeline: NAME, stage: STAGE,
+# label: null}] (label: the column's header; null: NAME/STAGE; conf/report/sweep.yaml says how the
+# runs are found), e.g. 'report.compare=[{pipeline: defaults_study, stage: train, label: Defaults}]'
+compare: []
+failed: null              # stage -> [MLflow run ids of failed jobs]: listed; a column without a finished run is "missing"

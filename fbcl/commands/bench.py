@@ -7,8 +7,9 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from fbcl.commands.common import format_table, output_path, show, write_json
+from fbcl.commands.common import output_path, write_json
 from fbcl.commands.overrides import Reads
+from fbcl.console import format_table, show
 from fbcl.errors import ConfigError
 
 SUMMARY = "speed benchmarks (figures, not pass/fail)"

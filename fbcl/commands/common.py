@@ -1,17 +1,20 @@
-"""Helpers shared by the commands: building the world from config, result files, terminal tables."""
+"""Helpers shared by the commands: building the world from config, the ``out=`` path, result files.
+
+The terminal's lines and tables are fbcl.console's (``format_table`` and ``show`` stay importable here).
+"""
 
 from __future__ import annotations
 
 import json
 import logging
-import math
-import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from omegaconf import DictConfig
 
+from fbcl.console import format_table as format_table
+from fbcl.console import show as show
 from fbcl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -86,29 +89,3 @@ def _json_default(value: Any) -> Any:
     if hasattr(value, "tolist"):
         return value.tolist()
     raise TypeError(f"not JSON serializable: {type(value).__name__}")
-
-
-def format_table(rows: Iterable[Sequence[Any]], headers: Sequence[str]) -> str:
-    """A plain aligned text table; floats get 4 significant decimals."""
-
-    def cell(v: Any) -> str:
-        if v is None:
-            return "-"
-        if isinstance(v, float):
-            return (
-                "nan" if math.isnan(v) else f"{v:.4g}" if abs(v) >= 1e4 else f"{v:.4f}".rstrip("0").rstrip(".") or "0"
-            )
-        return str(v)
-
-    body = [[cell(v) for v in row] for row in rows]
-    widths = [max([len(h)] + [len(r[i]) for r in body]) for i, h in enumerate(headers)]
-    line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
-    out = [line, "  ".join("-" * w for w in widths)]
-    out += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in body]
-    return "\n".join(out)
-
-
-def show(text: str) -> None:
-    """Command output for the person at the terminal (library code logs instead)."""
-    sys.stdout.write(text + "\n")
-    sys.stdout.flush()

@@ -23,9 +23,10 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.commands.common import format_table, output_path, show
+from fbcl.commands.common import output_path
 from fbcl.commands.overrides import Reads, Why
 from fbcl.config.validation import suite_envs
+from fbcl.console import format_table, show
 from fbcl.errors import ConfigError
 from fbcl.layouts.checks import layout_violations, reachable_mask
 from fbcl.layouts.geometry import min_pair_gap, point_distances

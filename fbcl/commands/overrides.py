@@ -157,18 +157,19 @@ def check_overrides(overrides: Sequence[str], reads: Reads, job: str) -> None:
 def sweep_jobs(overrides: Sequence[str]) -> list[list[str]] | None:
     """Each job's overrides of a ``-m`` sweep, expanded as Hydra's basic sweeper does; None when
     another sweeper is picked or the sweep cannot be expanded here (then each job checks itself)."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
+
+    from fbcl.commands.hydra_internals import basic_sweep
 
     try:
         parsed = OverridesParser.create().parse_overrides(list(overrides))
         if any(normalize(o.key_or_group).startswith("hydra.sweeper") for o in parsed):
             return None
-        (batch,) = BasicSweeper.split_arguments(parsed, None)
+        (batch,) = basic_sweep(parsed)
     except HydraException:  # a sweep type the basic sweeper refuses: Hydra says so itself
         return None
-    return [list(job) for job in batch]
+    return batch
 
 
 def check_sweep(overrides: Sequence[str], reads_of: Callable[[object], Reads], job: str) -> None:

@@ -18,9 +18,9 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from fbcl.commands.common import show
 from fbcl.commands.overrides import Reads, Why
 from fbcl.config.report import ReportConfig, check_report_config, default_out_dir
+from fbcl.console import show
 from fbcl.errors import ConfigError
 
 SUMMARY = "tables and figures from finished runs: report=table4|sweep|robustness 'report.runs={stage:[RUN_ID]}'"

@@ -23,8 +23,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from fbcl.commands.common import format_table, make_world, output_path, show, write_json
+from fbcl.commands.common import make_world, output_path, write_json
 from fbcl.commands.overrides import Reads, Why, policy_reads
+from fbcl.console import format_table, show
 from fbcl.errors import ConfigError
 from fbcl.world.arena import World
 from fbcl.world.robot import OUTCOMES, RobotSpec, specs_from_config

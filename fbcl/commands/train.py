@@ -6,8 +6,9 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from fbcl.commands.common import format_table, output_path, show, write_json
+from fbcl.commands.common import output_path, write_json
 from fbcl.commands.overrides import Reads, Why
+from fbcl.console import format_table, show
 
 SUMMARY = "train the DQN under the curriculum; validates each round and records everything in MLflow"
 OUT = (".json",)
@@ -18,12 +19,14 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     ``curriculum=single`` and ``curriculum.layouts: []`` (the "run_obstacles" training layout),
     ``mutation`` only with ``curriculum=feedback`` (Algorithm 2 makes its new layouts)."""
     kind, layouts = str(cfg.curriculum.kind), list(cfg.curriculum.layouts)
-    keys = {"robot", "world", "validation", "agent", "curriculum", "resume"}
+    keys = {"robot", "world", "validation", "test", "agent", "curriculum", "resume"}
     why: dict[str, Why] = {
         "policy": "{job} trains a DQN and never reads policy (what fbcl validate and fbcl rollout play); "
         "play the trained network with fbcl validate policy=checkpoint policy.path=PATH",
         "rollout": "{job} never reads rollout (fbcl rollout's starts and actions); use fbcl rollout",
         "bench": "{job} never reads bench (fbcl bench env's settings); use fbcl bench env",
+        "suite": "{job} plays the validation suite for its feedback and the test suite (test=...) at its end; "
+        "suite= is what fbcl validate plays",
     }
     if kind == "single" and not layouts or kind not in ("feedback", "fixed", "single"):
         keys.add("obstacles")  # an unknown kind: the curriculum check names it

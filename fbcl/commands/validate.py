@@ -4,6 +4,7 @@ failure maps.
     fbcl validate policy=apf validation=paper
     fbcl validate policy=checkpoint policy.path=outputs/.../final.pt out=results/val.json
     fbcl validate policy=apf 'validation.envs=[v1,/data/my.yaml]' out=results/apf/
+    fbcl validate policy=checkpoint policy.path=runs:/RUN_ID/model/final.pt suite=test   # held-out suite
 
 ``out=FILE.json`` writes the results (fbcl.evaluation.results); ``out=DIR/`` (a trailing slash, or
 an existing directory) writes ``DIR/validation.json`` plus a failure map per layout
@@ -20,10 +21,13 @@ from typing import Any
 from omegaconf import DictConfig
 
 from fbcl.agents.policy import Policy, check_policy_config, policy_config, policy_from_config
-from fbcl.commands.common import format_table, is_directory, output_path, show, write_json
+from fbcl.commands.common import is_directory, output_path, write_json
 from fbcl.commands.overrides import Reads, policy_reads
 from fbcl.config.validation import suite_envs
+from fbcl.console import format_table, show
+from fbcl.errors import ConfigError
 from fbcl.evaluation.figures import write_figures
+from fbcl.evaluation.held_out import evaluate_test_suite, load_test_suite
 from fbcl.evaluation.results import SuiteResult
 from fbcl.evaluation.runner import evaluate_suite, validation_max_steps
 from fbcl.world.robot import RobotSpec
@@ -32,12 +36,17 @@ SUMMARY = "validate a policy (policy=apf | policy=checkpoint policy.path=PATH) o
 log = logging.getLogger(__name__)
 
 RESULT_FILE = "validation.json"  # the results' name inside an out=DIR/
+SUITES = ("validation", "test")  # what `suite=` picks: validation.envs, or the held-out test suite (cfg.test)
 
 
 def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     """What ``fbcl validate`` reads: the policy (its kind's keys), the suite, the robot and world."""
     keys, why = policy_reads(str(cfg.policy.kind))
-    keys |= {"validation", "robot", "world", "resume"}
+    keys |= {"validation", "robot", "world", "resume", "suite"}
+    if cfg.suite == "test":
+        keys |= {"test"}
+    else:
+        why["test"] = "{job} plays the validation suite and never reads test; add suite=test to play the test suite"
     why.update(
         {
             "obstacles": "{job} plays the suite in validation.envs and never reads obstacles; set "
@@ -72,6 +81,12 @@ def prepare(cfg: DictConfig) -> None:
     """Every check that can run before a layout is loaded or a robot moves."""
     output_target(cfg)
     check_policy_config(policy_config(cfg))
+    if cfg.suite not in SUITES:
+        raise ConfigError(f"suite: {cfg.suite!r} is not a suite fbcl validate plays; allowed: {list(SUITES)}")
+    if cfg.suite == "test":
+        if not cfg.test.parts:
+            raise ConfigError(f"test: test={cfg.test.name} has no parts to play; pick a test suite, e.g. test=heldout")
+        return
     validation_max_steps(cfg)
     suite_envs(cfg.validation)
 
@@ -83,6 +98,10 @@ def run_validation(cfg: DictConfig, policy: Policy | None = None) -> SuiteResult
     from fbcl.layouts.suite import load_suite
 
     # Bad layout names or files fail here, before the policy (maybe a checkpoint) loads.
+    if cfg.suite == "test":
+        parts = load_test_suite(cfg)
+        policy = policy if policy is not None else policy_from_config(cfg, RobotSpec.from_config(cfg.robot))
+        return evaluate_test_suite(parts, policy, keep_trajectories=True)
     layouts = load_suite(cfg.validation, **arena_params(cfg))
     if policy is None:
         policy = policy_from_config(cfg, RobotSpec.from_config(cfg.robot))
@@ -152,7 +171,8 @@ def track(cfg: DictConfig, result: SuiteResult, payload: dict[str, Any]) -> str 
     from fbcl.tracking import Tracker
 
     with Tracker(cfg, command="validate", tags={"fbcl.policy": result.policy}) as tracker:
-        metrics = outcome_metrics("val", ((r.name, r.rates()) for r in result.layouts), mean=True)
+        prefix = "test" if cfg.suite == "test" else "val"  # the keys fbcl train logs for the same suite
+        metrics = outcome_metrics(prefix, ((r.name, r.rates()) for r in result.layouts), mean=True)
         tracker.log_metrics(metrics, step=0)
         tracker.log_dict(payload, f"validation/{RESULT_FILE}")
         with tempfile.TemporaryDirectory() as tmp:

@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 from fbcl.config.agent import AgentConfig
 from fbcl.config.commands import BenchConfig, RolloutConfig
 from fbcl.config.curriculum import CurriculumConfig
+from fbcl.config.held_out import HeldOutSuiteConfig
 from fbcl.config.mutation import MutationConfig
 from fbcl.config.obstacles import ObstaclesConfig
 from fbcl.config.policy import PolicyConfig
@@ -25,6 +26,9 @@ from fbcl.config.world import WorldConfig
 
 @dataclass
 class FbclConfig:
+    # The suite `fbcl validate` plays: "validation" (validation.envs, the curriculum's feedback) or
+    # "test" (the held-out test suite, cfg.test)
+    suite: str = "validation"
     seed: int = 0  # run seed: training, exploration, random starts (never a layout's own seed)
     out: str | None = None  # result file written by the command (JSON for numbers, PNG pictures)
     resume: bool = False  # continue the unfinished run with the same config hash
@@ -37,6 +41,8 @@ class FbclConfig:
     bench: BenchConfig = field(default_factory=BenchConfig)
     mutation: MutationConfig = field(default_factory=MutationConfig)
     validation: ValidationConfig = field(default_factory=ValidationConfig)
+    # the held-out test suite (conf/test/): played by every training run's final network; no parts = off
+    test: HeldOutSuiteConfig = field(default_factory=HeldOutSuiteConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)

@@ -1,21 +1,20 @@
 """Curriculum control (paper V-B, Algorithm 1): pure decision logic, no torch or PyBullet.
 
-See docs/curriculum.md for the decision rules and the curriculum/decisions.jsonl record.
+``controller`` holds the decision rules and the run's resumable state, ``records`` the decision
+and training-layout records. See docs/curriculum.md for the decision rules and the
+curriculum/decisions.jsonl record.
 """
 
 from fbcl.config.curriculum import KINDS, CurriculumConfig, canonical_layout_name, validate_curriculum_config
 from fbcl.curriculum.controller import (
-    ACTIONS,
     CurriculumController,
-    Decision,
-    LayoutRef,
-    TrainingLayout,
     derive_layout_seed,
     furthest_round,
     passes,
     play_in_order,
     validation_progress,
 )
+from fbcl.curriculum.records import ACTIONS, Decision, LayoutRef, TrainingLayout
 
 __all__ = [
     "ACTIONS",

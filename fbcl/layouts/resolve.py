@@ -59,8 +59,22 @@ def obstacles_dir() -> Path:
 
 
 def available_layouts() -> dict[str, Path]:
-    """Canonical name (the file stem, upper-cased) -> conf/obstacles/ file, sorted by name."""
-    return {canonical_name(p.stem): p for p in sorted(obstacles_dir().glob("*.yaml"))}
+    """Canonical name (the file stem, upper-cased) -> its file, sorted by name: fbcl's conf/obstacles/
+    and the obstacles/ folder of each config directory a user put on the search path. A user's
+    layout may not take the name of another (it would silently replace V1, say)."""
+    from fbcl.config.loader import user_conf_dirs
+
+    found = {canonical_name(p.stem): p for p in sorted(obstacles_dir().glob("*.yaml"))}
+    for folder in user_conf_dirs():
+        for path in sorted((folder / "obstacles").glob("*.yaml")):
+            name = canonical_name(path.stem)
+            if name in found and found[name] != path:
+                raise LayoutError(
+                    f"layout {name}: {path} and {found[name]} both define it; rename one (a layout's "
+                    f"name is its metric key)"
+                )
+            found[name] = path
+    return dict(sorted(found.items()))
 
 
 def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
@@ -77,7 +91,7 @@ def resolve_layout_ref(ref: str, check: bool = True, **arena: Any) -> Layout:
     path = known.get(canonical_name(ref))
     if path is None:
         raise LayoutError(
-            f"layout {ref!r} is not in {obstacles_dir()}; available: "
+            f"layout {ref!r} is not in {obstacles_dir()} or a config directory on the search path; available: "
             f"{[n.lower() for n in known]} (or give a layout file path: an entry "
             f"with '/' or ending in .yaml)"
         )

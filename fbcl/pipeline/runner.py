@@ -16,8 +16,6 @@ import copy
 import functools
 import importlib
 import logging
-import signal
-import threading
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -27,7 +25,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf, open_dict, read_write
 
-from fbcl.commands.common import format_table, show
+from fbcl.commands import hydra_internals
+from fbcl.commands.registry import STAGE_COMMANDS
+from fbcl.console import format_table, show
 from fbcl.errors import ConfigError
 from fbcl.pipeline.spec import (
     OUTPUTS,
@@ -47,6 +47,7 @@ log = logging.getLogger(__name__)
 TAG_PIPELINE = "fbcl.pipeline"  # the pipeline's name, on its parent run
 PIPELINE_ROLE = "pipeline"
 PIPELINES_DIR = Path("outputs") / "pipelines"  # under the working directory: job dirs and report files
+PARENT_LOCK_SUFFIX = ".parent.lock"  # outputs/pipelines/.<name>.parent.lock, beside the pipeline's folder
 
 
 @dataclass
@@ -119,53 +120,17 @@ def _launcher_of(overrides: Sequence[str], default: str | None) -> str:
     return default or "basic"
 
 
-@functools.lru_cache(maxsize=1)
-def _hydra() -> Any:
-    """One Hydra over conf/ for the pipeline's process (Hydra keeps one global instance)."""
-    from hydra._internal.hydra import Hydra
-    from hydra._internal.utils import create_config_search_path
-    from hydra.core.global_hydra import GlobalHydra
-
-    from fbcl.config.loader import conf_dir
-    from fbcl.config.schema import register_configs
-
-    register_configs()
-    GlobalHydra.instance().clear()
-    return Hydra.create_main_hydra2(
-        task_name="fbcl-pipeline", config_search_path=create_config_search_path(str(conf_dir()))
-    )
-
-
-def _release_hydra() -> None:
-    """Leave Hydra's global state as found: compose() and @hydra.main refuse an initialized one."""
-    from hydra.core.global_hydra import GlobalHydra
-    from hydra.core.hydra_config import HydraConfig
-
-    if _hydra.cache_info().currsize:
-        _hydra.cache_clear()
-        GlobalHydra.instance().clear()
-        HydraConfig.instance().cfg = None  # "not in a Hydra app" again
-
-
 class Composer:
     """Hydra's config loader over conf/, for one command: composes jobs and launches them."""
 
     def __init__(self, command: str, verb: str | None) -> None:
-        from fbcl.cli import COMMANDS
-
         self.command, self.verb = command, verb
-        self.module = importlib.import_module(COMMANDS[command])
+        self.module = importlib.import_module(STAGE_COMMANDS[command])
         self.task_name = f"fbcl-{command}-{verb}" if verb else f"fbcl-{command}"
-        self.hydra = _hydra()
 
     def compose(self, overrides: Sequence[str]) -> DictConfig:
         """The job's config (without ``hydra``), as the command's app receives it."""
-        from hydra.core.hydra_config import HydraConfig
-        from hydra.types import RunMode
-
-        cfg = self.hydra.compose_config("config", overrides=list(overrides), run_mode=RunMode.RUN)
-        HydraConfig.instance().set_config(cfg)  # `${hydra:...}` in a job's keys resolves as in the app
-        job = copy.deepcopy(cfg)
+        job = copy.deepcopy(hydra_internals.compose_job(overrides))
         with read_write(job), open_dict(job):
             del job["hydra"]
         return job
@@ -175,29 +140,11 @@ class Composer:
     ) -> list[Any]:
         """One Hydra multirun of these jobs through the launcher ``hydra_overrides`` chooses;
         ``planned``: job name -> the config hash it had when the pipeline was planned."""
-        from hydra.core.plugins import Plugins
-        from hydra.core.utils import JobReturn
-        from hydra.types import HydraContext, RunMode
-
-        from fbcl.config.schema import register_configs
-
-        register_configs()
-        master = self.hydra.compose_config(
-            "config",
-            overrides=[*hydra_overrides, f"hydra.job.name={self.task_name}"],
-            run_mode=RunMode.MULTIRUN,
-            with_log_configuration=False,
+        return hydra_internals.launch_jobs(
+            [*hydra_overrides, f"hydra.job.name={self.task_name}"],
+            functools.partial(run_job, self.command, self.verb, dict(planned or {})),
+            jobs,
         )
-        from hydra._internal.callbacks import Callbacks
-
-        callbacks = Callbacks(master)
-        launcher = Plugins.instance().instantiate_launcher(
-            hydra_context=HydraContext(config_loader=self.hydra.config_loader, callbacks=callbacks),
-            task_function=functools.partial(run_job, self.command, self.verb, dict(planned or {})),
-            config=master,
-        )
-        returns: Sequence[JobReturn] = launcher.launch([list(j) for j in jobs], initial_job_idx=0)
-        return list(returns)
 
 
 def run_job(command: str, verb: str | None, planned: Mapping[str, str], cfg: DictConfig) -> dict[str, Any]:
@@ -205,7 +152,6 @@ def run_job(command: str, verb: str | None, planned: Mapping[str, str], cfg: Dic
     the pipeline was planned), bracketed by the progress lines. A job whose config is no longer the
     one planned (a file under conf/ edited while the pipeline ran) is refused before it records
     anything: the cache was looked up, and its run will be found, by the planned config's hash."""
-    from fbcl.cli import COMMANDS
     from fbcl.tracking.params import hash_of, resolved_container
 
     name = f"{cfg.logger.stage} {cfg.logger.job or ''}".strip()
@@ -218,7 +164,7 @@ def run_job(command: str, verb: str | None, planned: Mapping[str, str], cfg: Dic
                 f"{expected}): a config file was edited while the pipeline ran; run the same command again "
                 f"to plan with the files as they are now"
             )
-    module = importlib.import_module(COMMANDS[command])
+    module = importlib.import_module(STAGE_COMMANDS[command])
     show(f"[pipeline] {name}: started (fbcl {command}{' ' + verb if verb else ''})")
     start = time.monotonic()
     payload = module.run(cfg, verb)
@@ -382,61 +328,62 @@ class PipelineRunner:
     # the parent run -------------------------------------------------------------------------------
 
     def start_parent(self) -> None:
-        from fbcl.tracking import TAG_CODE_VERSION
+        """The pipeline's parent run: the same pipeline (file and overrides) again finds its run, so
+        one parent holds all its jobs (fbcl.tracking.parents, as a sweep finds its parent)."""
+        from fbcl.tracking.parents import find_or_create_parent
+        from fbcl.tracking.provenance import git_commit
         from fbcl.tracking.store import (
+            TAG_CODE_VERSION,
             TAG_COMMAND,
             TAG_CONFIG_HASH,
             TAG_DESCRIPTION,
             TAG_GIT_COMMIT,
             TAG_OUTPUT_DIR,
             TAG_ROLE,
-            TAG_RUN_NAME,
             artifact_location,
             client_for,
             ensure_experiment,
-            search,
         )
-        from fbcl.tracking.tracker import git_commit
 
         self.client = client_for(self.tracking_uri)
         self.experiment_id = ensure_experiment(
             self.client, self.experiment, artifact_location(self.tracking_uri, self.store_cfg())
         )
         tags = {TAG_ROLE: PIPELINE_ROLE, TAG_PIPELINE: self.spec.name, TAG_CONFIG_HASH: self.spec.spec_hash}
-        found = search(self.client, self.experiment_id, tags, max_results=1)
-        if found:  # the same pipeline (file and overrides) again: one parent run holds all its jobs
-            self.parent_id = found[0].info.run_id
+        self.parent_id, created = find_or_create_parent(
+            self.client,
+            self.experiment_id,
+            tags,
+            run_name=f"pipeline {self.spec.name}",
+            more_tags={
+                TAG_COMMAND: "pipeline",
+                TAG_GIT_COMMIT: git_commit(),
+                TAG_CODE_VERSION: self.code_version or "unknown",
+                TAG_OUTPUT_DIR: str(self.out_dir),
+                TAG_DESCRIPTION: self.spec.description or f"fbcl pipeline {self.spec.path}",
+            },
+            lock_file=self.out_dir.with_name(f".{self.spec.name}{PARENT_LOCK_SUFFIX}"),
+        )
+        if created:
+            show(f"[pipeline] {self.spec.name}: MLflow run {self.parent_id}")
+        else:
             self.client.update_run(self.parent_id, status="RUNNING")
             self.client.set_tag(self.parent_id, TAG_DESCRIPTION, f"pipeline {self.spec.name}: running again")
             show(f"[pipeline] {self.spec.name}: continuing in MLflow run {self.parent_id}")
-        else:
-            name = f"pipeline {self.spec.name}"
-            run = self.client.create_run(
-                self.experiment_id,
-                run_name=name,
-                tags={
-                    **tags,
-                    TAG_COMMAND: "pipeline",
-                    TAG_RUN_NAME: name,
-                    TAG_GIT_COMMIT: git_commit(),
-                    TAG_CODE_VERSION: self.code_version or "unknown",
-                    TAG_OUTPUT_DIR: str(self.out_dir),
-                    TAG_DESCRIPTION: self.spec.description or f"fbcl pipeline {self.spec.path}",
-                },
-            )
-            self.parent_id = run.info.run_id
-            show(f"[pipeline] {self.spec.name}: MLflow run {self.parent_id}")
         self.client.log_text(
             self.parent_id, OmegaConf.to_yaml(self.spec.config, resolve=False), f"pipeline/{self.spec.path.name}"
         )
 
     def end_parent(self, status: str, error: str | None = None) -> None:
+        """End the parent run with ``status`` and a description counting each stage's jobs by how
+        they went; print how to open the experiment's runs table."""
         if self.client is None or self.parent_id is None:
             return
-        from fbcl.tracking.store import TAG_DESCRIPTION, TAG_ERROR
+        from fbcl.tracking.server import served_store
+        from fbcl.tracking.store import MAX_TAG, TAG_DESCRIPTION, TAG_ERROR, ui_command
 
         if error:
-            self.client.set_tag(self.parent_id, TAG_ERROR, error[:5000])
+            self.client.set_tag(self.parent_id, TAG_ERROR, error[:MAX_TAG])
         lines = []
         for stage, jobs in self.jobs.items():
             counts: dict[str, int] = {}
@@ -444,8 +391,12 @@ class PipelineRunner:
                 counts[j.status] = counts.get(j.status, 0) + 1
             lines.append(f"{stage}: " + ", ".join(f"{n} {s}" for s, n in counts.items()))
         summary = f"pipeline {self.spec.name} {status.lower()}: " + "; ".join(lines)
-        self.client.set_tag(self.parent_id, TAG_DESCRIPTION, summary[:5000])
+        self.client.set_tag(self.parent_id, TAG_DESCRIPTION, summary[:MAX_TAG])
         self.client.set_terminated(self.parent_id, status)
+        # a parallel stage's local server stops with the pipeline: name the store behind it instead
+        runs = ui_command(served_store(self.tracking_uri) or self.tracking_uri, self.experiment_id)
+        where = f"{status} (experiment {self.experiment!r}), its runs: {runs}"
+        show(f"[pipeline] {self.spec.name}: MLflow run {self.parent_id} {where}")
 
     # running --------------------------------------------------------------------------------------
 
@@ -461,13 +412,15 @@ class PipelineRunner:
             self.show_plan()
             return PipelineResult(self.spec.name, None, self.jobs, time.monotonic() - start, str(self.out_dir), True)
         launchers = {self.launcher_of(s) for s in self.spec.stages.values()}
-        with self.single_writer(launchers), self.sigterm_as_exit():
+        from fbcl.tracking.exits import sigterm_as_exit  # as a tracked job's own `kill` handling
+
+        with self.single_writer(launchers), sigterm_as_exit():
             self.start_parent()
             try:
                 for stage in self.spec.stages.values():
                     self.run_stage(stage)
             except BaseException as exc:
-                from fbcl.tracking.tracker import exit_status
+                from fbcl.tracking.exits import exit_status
 
                 status, _ = exit_status(exc)  # KILLED for Ctrl-C or `kill`, as for a job's run
                 self.end_parent(status, None if status == "KILLED" else f"{type(exc).__name__}: {exc}")
@@ -505,21 +458,6 @@ class PipelineRunner:
                 yield
             finally:
                 self.tracking_uri = sqlite_uri
-
-    @contextmanager
-    def sigterm_as_exit(self) -> Iterator[None]:
-        """``kill`` ends the pipeline (and the job it is running in this process) KILLED."""
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-
-        from fbcl.tracking.tracker import raise_on_sigterm  # as a tracked job's own `kill` handling
-
-        previous = signal.signal(signal.SIGTERM, raise_on_sigterm)
-        try:
-            yield
-        finally:
-            signal.signal(signal.SIGTERM, previous)
 
     def run_stage(self, stage: StageSpec) -> None:
         resolved = resolve_stage(self.spec, stage, self.outputs)
@@ -637,4 +575,4 @@ def run_pipeline(spec: PipelineSpec, *, dry_run: bool = False) -> PipelineResult
     try:
         return PipelineRunner(spec, dry_run=dry_run).run()
     finally:
-        _release_hydra()
+        hydra_internals.release_main_hydra()

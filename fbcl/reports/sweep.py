@@ -15,27 +15,74 @@ Where each number comes from (docs/tracking.md; fbcl.training.publish):
   from its ``validation/final.json``.
 
 ``report.by=[stage]`` groups by pipeline stage (the keys of report.runs) instead of params.
+
+What a claim rests on (the second table, ``sweep.json`` and ``sweep.png``): each group's mean
+success per layout (and over them) with its 95 % percentile bootstrap interval over the group's
+runs, and the pass rate over its runs, k/n of the runs whose every layout has final success >= the
+run's P_success, with its 95 % Wilson score interval (fbcl.reports.stats). When the runs played the
+held-out test suite (``test/<ENV>/success_rate``, ``test/mean_success_rate``), its entries and mean
+the same way, in a table of their own. ``sweep_curves.png``: validation success per curriculum
+round (``val/<ENV>/success_rate``, step = round) across each group's seeds.
+
+``report.compare`` adds the runs of stages of other stored pipelines as groups of their own;
+``report.failed`` names failed jobs' runs: a group of failed runs only shows "missing", and every
+failed run is listed under the table and in sweep.json's ``failed``.
+
+sweep.json::
+
+    {"groups": [{"group": "curriculum.p_success=0.9", "runs": 3, "pass": 2, "pass_rate": 0.667,
+                 "pass_ci": [0.208, 0.939], "layouts": {"V1": {"mean": 0.98, "ci": [0.96, 1.0]}, ...},
+                 "test": {"V1_FRESH": {"mean": 0.9, "ci": [0.85, 0.95]}, ...}, ...}, ...],
+     "failed": [RUN_ID, ...], "missing": [GROUP, ...], ...}
+
+Success rates there are fractions (0..1), as the metrics; the tables show %.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from typing import Any
 
 from fbcl.config.report import ReportConfig
-from fbcl.reports.runs import FAILURE_COUNTS, RunRecord, group_runs, report_layouts
-from fbcl.reports.tables import Report, SpreadCell, csv_text, markdown_table, number, short_id
+from fbcl.reports.runs import (
+    BY_STAGE,
+    FAILURE_COUNTS,
+    FailedRun,
+    Group,
+    RunRecord,
+    group_runs,
+    natural_key,
+    report_layouts,
+)
+from fbcl.reports.stats import LEVEL, RESAMPLES, SEED
+from fbcl.reports.tables import (
+    DASH,
+    MISSING,
+    Interval,
+    PassRate,
+    Report,
+    SpreadCell,
+    csv_text,
+    failed_lines,
+    markdown_table,
+    number,
+    short_id,
+)
 
 COMMANDS = ("train",)
+CURVES = True  # sweep_curves.png: the rounds' validation across seeds
 # The per-run quantities besides success, in table order: (column, decimals of a group's mean).
 EXTRAS = (("rounds", 1), ("layouts_made", 1), ("frames", 0), ("wall_s", 0))
 SUCCESS_DECIMALS = 1  # success %, as the paper prints it
+MEAN = "mean"  # the mean over the layouts
+TEST_MEAN = "test mean"  # the held-out test suite's mean (test/mean_success_rate)
 
 
 def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float]:
     """One run's numbers: success % per layout and their mean, rounds, layouts made, frames, wall s."""
     values = {name: 100.0 * record.rate(name) for name in layouts}
-    values["mean"] = sum(values[name] for name in layouts) / len(layouts)
+    values[MEAN] = sum(values[name] for name in layouts) / len(layouts)
     values["rounds"] = record.metric("curriculum/round")
     values["frames"] = record.metric("curriculum/frames")
     assert record.decisions is not None  # read_runs(..., decisions=True) for a sweep
@@ -44,18 +91,39 @@ def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float]:
     return values
 
 
-def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
+def test_entries(records: Sequence[RunRecord]) -> list[str]:
+    """Every held-out test entry any run logged, in natural order (empty: no run played the suite)."""
+    return sorted({e for r in records for e in r.test_entries()}, key=natural_key)
+
+
+def test_intervals(runs: Sequence[RunRecord], entries: Sequence[str]) -> dict[str, Interval]:
+    """Entry (and TEST_MEAN) -> success % over the runs that logged it."""
+    out = {e: Interval.of([100.0 * rate for r in runs if (rate := r.test_rate(e)) is not None]) for e in entries}
+    out[TEST_MEAN] = Interval.of([100.0 * mean for r in runs if (mean := r.test_mean()) is not None])
+    return out
+
+
+def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[FailedRun] = ()) -> Report:
     layouts = report_layouts(rc.layouts, records)
-    groups = group_runs(records, rc.by)
-    quantities = [*layouts, "mean", *(name for name, _ in EXTRAS)]
-    decimals = {**{q: SUCCESS_DECIMALS for q in [*layouts, "mean"]}, **dict(EXTRAS)}
+    groups = group_runs(records, rc.by, failed, stages=list(rc.runs), sources=[e.name() for e in rc.compare])
+    entries = test_entries(records)
+    quantities = [*layouts, MEAN, *(name for name, _ in EXTRAS)]
+    success_rows = [*layouts, MEAN]
+    decimals = {**{q: SUCCESS_DECIMALS for q in success_rows}, **dict(EXTRAS)}
     # a run's own rounds, layouts and frames are whole numbers; its success keeps the decimal
-    run_decimals = {q: SUCCESS_DECIMALS if q in layouts or q == "mean" else 0 for q in quantities}
+    run_decimals = {q: SUCCESS_DECIMALS if q in success_rows else 0 for q in quantities}
+    # runs of report.compare grouped by params: say where each group's runs come from
+    show_source = any(g.source for g in groups) and BY_STAGE not in rc.by
+    key_headers = (["from"] if show_source else []) + list(rc.by)
+
+    def key_cells(g: Group) -> list[str]:
+        return ([g.source or "report.runs"] if show_source else []) + list(g.key)
+
     headers = [
-        *rc.by,
+        *key_headers,
         "seed",
         "run",
-        *(f"{q} %" for q in [*layouts, "mean"]),
+        *(f"{q} %" for q in success_rows),
         "rounds",
         "layouts made",
         "frames",
@@ -63,46 +131,102 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
     ]
     md_rows: list[list[Any]] = []
     csv_rows: list[list[Any]] = []
-    data_groups = []
-    for key, runs in groups:
+    interval_rows: list[list[Any]] = []
+    test_rows: list[list[Any]] = []
+    json_groups: list[dict[str, Any]] = []
+    missing: list[dict[str, Any]] = []
+    for g in groups:
+        lost = [f.run_id for f in g.failed]
+        if g.missing:
+            md_rows.append([*key_cells(g), DASH, f"**{MISSING}**", *(MISSING for _ in quantities)])
+            interval_rows.append([g.label, 0, DASH, MISSING, *(MISSING for _ in success_rows)])
+            if entries:
+                test_rows.append([g.label, 0, *(MISSING for _ in [*entries, TEST_MEAN])])
+            csv_rows.append([*key_cells(g), 0, "", *([None, None] * len(quantities)), g.label, 1, " ".join(lost)])
+            missing.append({"group": g.label, "by": dict(zip(rc.by, g.key)), "failed": lost})
+            continue
+        runs = g.runs
         per_run = [run_values(r, layouts) for r in runs]
         for r, values in zip(runs, per_run):
             md_rows.append(
                 [
-                    *key,
+                    *key_cells(g),
                     r.params.get("seed", "?"),
                     f"`{short_id(r.run_id)}`",
                     *(SpreadCell(values[q], None, run_decimals[q]).text() for q in quantities),
                 ]
             )
         spread = {q: SpreadCell.of([v[q] for v in per_run], decimals[q]) for q in quantities}
+        failed_note = f", {len(lost)} failed" if lost else ""
         md_rows.append(
             [
-                *(f"**{k}**" for k in key),
-                f"**mean ± std ({len(runs)} runs)**",
+                *(f"**{k}**" for k in key_cells(g)),
+                f"**mean ± std ({len(runs)} runs{failed_note})**",
                 "",
                 *(f"**{spread[q].text()}**" for q in quantities),
             ]
         )
-        csv_line: list[Any] = [*key, len(runs), " ".join(r.params.get("seed", "?") for r in runs)]
+        success = {q: Interval.of([v[q] for v in per_run]) for q in success_rows}
+        rate = PassRate.of(runs, layouts)
+        tests = test_intervals(runs, entries) if entries else {}
+        interval_rows.append(
+            [
+                g.label,
+                len(runs),
+                rate.threshold_text(),
+                rate.text(),
+                *(success[q].text() for q in success_rows),
+            ]
+        )
+        if entries:
+            tested = sum(1 for r in runs if r.test_entries())
+            test_rows.append([g.label, tested, *(tests[e].text() for e in [*entries, TEST_MEAN])])
+        csv_line: list[Any] = [*key_cells(g), len(runs), " ".join(r.params.get("seed", "?") for r in runs)]
         for q in quantities:
             csv_line += [spread[q].mean, spread[q].std]
+        csv_line += [g.label, 0, " ".join(lost), rate.k, rate.n, rate.rate, rate.lo, rate.hi]
+        for q in success_rows:
+            csv_line += [success[q].lo, success[q].hi]
+        for e in [*entries, TEST_MEAN] if entries else []:
+            csv_line += [tests[e].mean, tests[e].lo, tests[e].hi]
         csv_rows.append(csv_line)
-        data_groups.append(
+        json_groups.append(
             {
-                "by": dict(zip(rc.by, key)),
-                "runs": [r.run_id for r in runs],
-                "values": [{"run_id": r.run_id, **v} for r, v in zip(runs, per_run)],
+                "group": g.label,
+                "by": dict(zip(rc.by, g.key)),
+                "source": g.source or None,
+                "runs": len(runs),
+                "run_ids": [r.run_id for r in runs],
+                "seeds": [r.params.get("seed") for r in runs],
+                "failed": lost,
+                "pass": rate.k,
+                "pass_rate": rate.rate,
+                "pass_ci": [rate.lo, rate.hi],
+                "p_success": rate.p_success,
+                "layouts": {name: success[name].to_json(100.0) for name in layouts},
+                "layout_mean": success[MEAN].to_json(100.0),
+                "test": {e: tests[e].to_json(100.0) for e in entries if tests[e].mean is not None},
+                "test_mean": tests[TEST_MEAN].to_json(100.0) if entries and tests[TEST_MEAN].mean is not None else None,
                 "mean": {q: spread[q].mean for q in quantities},
                 "std": {q: spread[q].std for q in quantities},
+                "values": [{"run_id": r.run_id, **v} for r, v in zip(runs, per_run)],
             }
         )
-    table = markdown_table(headers, md_rows)
-    failures_md, failures_csv, failures_data = failure_table(rc.by, groups, layouts)
-    csv_headers = [*rc.by, "runs", "seeds"]
+    # the rows of groups with runs only (a missing group's line is shorter); fill them to the header
+    csv_headers = [*key_headers, "runs", "seeds"]
     for q in quantities:
-        unit = "_pct" if q in layouts or q == "mean" else ""
+        unit = "_pct" if q in success_rows else ""
         csv_headers += [f"{q}_mean{unit}", f"{q}_std{unit}"]
+    csv_headers += ["group", "missing", "failed", "pass", "pass_n", "pass_rate", "pass_ci_lo", "pass_ci_hi"]
+    csv_headers += [f"{q}_ci_{end}_pct" for q in success_rows for end in ("lo", "hi")]
+    if entries:
+        csv_headers += [f"test_{e}_{part}_pct" for e in entries for part in ("mean", "ci_lo", "ci_hi")]
+        csv_headers += ["test_mean_pct", "test_mean_ci_lo_pct", "test_mean_ci_hi_pct"]
+    csv_rows = [row + [None] * (len(csv_headers) - len(row)) for row in csv_rows]
+    table = markdown_table(headers, md_rows)
+    failures_md, failures_csv, failures_data = failure_table(
+        key_headers, [(key_cells(g), g.runs) for g in groups if g.runs], layouts, rc.by
+    )
     md = [
         f"# Sweep over {', '.join(rc.by)}",
         "",
@@ -110,10 +234,33 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
         "mean ± sample std over its runs. Success: % of the layout's starts in the final pass "
         "(`final/<ENV>/success_rate`); mean: over the layouts. rounds: `curriculum/round`; layouts made: "
         "Algorithm 2's new layouts (`new_env` in `curriculum/decisions.jsonl`); frames: `curriculum/frames`; "
-        "wall s: `final/wall_s`, training and validation (resumed parts summed).",
+        f"wall s: `final/wall_s`, training and validation (resumed parts summed). `{MISSING}`: every run of "
+        "the group failed (listed below).",
         "",
         table,
+        *failed_lines(failed),
+        "",
+        "## Means with 95 % intervals over seeds",
+        "",
+        f"Per group (as sweep.json names it): its finished runs, the P_success its runs were judged by (a "
+        f"train run's `curriculum.p_success`), the pass rate over seeds (the runs whose every layout above "
+        f"has final success ≥ P_success, k/n, with its {LEVEL:.0%} Wilson score interval), and each mean "
+        f"success % with its {LEVEL:.0%} percentile bootstrap interval over the runs ({RESAMPLES:,} "
+        f"resamples, numpy default_rng({SEED}); one run: [x, x]).",
+        "",
+        markdown_table(["group", "runs", "P_success", "pass", *(f"{q} %" for q in success_rows)], interval_rows),
     ]
+    if entries:
+        md += [
+            "",
+            "## Held-out test suite",
+            "",
+            "The final network's pass of the held-out test suite (`test/<ENV>/success_rate`; test mean: "
+            "`test/mean_success_rate`), layouts and starts the curriculum never saw: success % over the runs "
+            "that played it (runs), with its 95 % bootstrap interval.",
+            "",
+            markdown_table(["group", "runs", *(f"{e} %" for e in [*entries, TEST_MEAN])], test_rows),
+        ]
     texts = {"sweep.csv": csv_text(csv_headers, csv_rows)}
     if failures_md:
         md += [
@@ -127,19 +274,76 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
             failures_md,
         ]
         texts["sweep_failures.csv"] = failures_csv
+    from fbcl.reports.figures import interval_figure, learning_curves_figure
+
+    series = []
+    by_label = {g["group"]: g for g in json_groups}
+    for g in groups:
+        entry = by_label.get(g.label)
+        points: dict[str, Any] = {}
+        if entry is not None:
+            points = {name: _point(entry["layouts"][name]) for name in layouts}
+            points[MEAN] = _point(entry["layout_mean"])
+            points.update({e: _point(v) for e, v in entry["test"].items()})
+            if entry["test_mean"] is not None:
+                points[TEST_MEAN] = _point(entry["test_mean"])
+        series.append((g.label, points))
+    panels: list[tuple[str, Sequence[str]]] = [("final pass (validation suite)", success_rows)]
+    if entries:
+        panels.append(("held-out test suite", [*entries, TEST_MEAN]))
+    figures: dict[str, Any] = {
+        "sweep.png": interval_figure(
+            f"Success per layout and group: mean over seeds, {LEVEL:.0%} bootstrap interval", panels, series
+        )
+    }
+    curves = learning_curves_figure(
+        "Validation success per curriculum round (mean over seeds, band: lowest to highest seed)",
+        layouts,
+        [(g.label, [r.history for r in g.runs]) for g in groups],  # every group: the colours of sweep.png
+    )
+    if curves is not None:
+        figures["sweep_curves.png"] = curves
+    else:
+        md += ["", "No learning curves: the runs logged no round's validation (`val/<ENV>/success_rate`)."]
+    data: dict[str, Any] = {
+        "kind": "sweep",
+        "by": list(rc.by),
+        "layouts": layouts,
+        "test_entries": entries,
+        "level": LEVEL,
+        "bootstrap": {"resamples": RESAMPLES, "seed": SEED},
+        "groups": json_groups,
+        "missing": missing,
+        "failed": [f.run_id for f in failed],
+        "failures": failures_data,
+    }
+    texts["sweep.json"] = json.dumps(data, indent=2) + "\n"
     return Report(
         kind="sweep",
         texts={"sweep.md": "\n".join(md) + "\n", **texts},
-        data={"by": list(rc.by), "layouts": layouts, "groups": data_groups, "failures": failures_data},
+        figures=figures,
+        data=data,
         summary=table,
     )
 
 
+def _point(value: dict[str, Any]) -> tuple[float, float, float] | None:
+    """A sweep.json {"mean", "ci"} as a figure's (mean, lo, hi) in %."""
+    if value.get("mean") is None or value.get("ci") is None:
+        return None
+    lo, hi = value["ci"]
+    return 100.0 * value["mean"], 100.0 * lo, 100.0 * hi
+
+
 def failure_table(
-    by: Sequence[str], groups: Sequence[tuple[tuple[str, ...], Sequence[RunRecord]]], layouts: Sequence[str]
+    headers: Sequence[str],
+    groups: Sequence[tuple[Sequence[str], Sequence[RunRecord]]],
+    layouts: Sequence[str],
+    by: Sequence[str] = (),
 ) -> tuple[str, str, list[dict[str, Any]]]:
     """(Markdown, CSV, data) of each group's failed episodes per layout; empty when no run has
-    its pass JSON. A layout where no run of the group failed gets no row."""
+    its pass JSON. A layout where no run of the group failed gets no row. ``groups``: (the group's
+    key cells under ``headers``, its runs)."""
     if not any(r.failures for _, runs in groups for r in runs):
         return "", "", []
     md_rows: list[list[Any]] = []
@@ -156,10 +360,10 @@ def failure_table(
                 [*key, name, len(per_run), *(_count_cell(means[c], [p[c] for p in per_run]) for c in FAILURE_COUNTS)]
             )
             csv_rows.append([*key, name, len(per_run), *(means[c] for c in FAILURE_COUNTS)])
-            data.append({"by": dict(zip(by, key)), "layout": name, "runs": per_run, "mean": means})
+            data.append({"by": dict(zip(by, key[-len(by) :])), "layout": name, "runs": per_run, "mean": means})
     labels = [c.removeprefix("hit.").replace("_", " ") for c in FAILURE_COUNTS]
-    md = markdown_table([*by, "layout", "runs", *labels], md_rows) if md_rows else "No run failed an episode."
-    csv = csv_text([*by, "layout", "runs", *(f"{c.replace('.', '_')}_mean" for c in FAILURE_COUNTS)], csv_rows)
+    md = markdown_table([*headers, "layout", "runs", *labels], md_rows) if md_rows else "No run failed an episode."
+    csv = csv_text([*headers, "layout", "runs", *(f"{c.replace('.', '_')}_mean" for c in FAILURE_COUNTS)], csv_rows)
     return md, csv, data
 
 

@@ -7,6 +7,13 @@ one stage of ``report.runs``, optionally picked out by a run param (the training
 % of the layout's starts with the successes, "92.3% (369/400)"; over several runs (seeds) the mean
 ± sample std of the percentages and the mean successes. The mean row is, per run, the mean over
 the rows' layouts, then summarised over the runs.
+
+Below it, each cell's mean with its 95 % bootstrap interval over the runs and, per column, the pass
+rate over its runs (every layout at success >= the run's P_success) with its Wilson interval.
+``report.compare`` adds a column per stage of another stored pipeline; a column whose runs all
+failed (``report.failed``) shows "missing", and the failed runs are listed. Figures: ``table4.png``
+(each column's means with their intervals beside the paper's) and ``table4_curves.png`` (the train
+columns' validation success per curriculum round across seeds).
 """
 
 from __future__ import annotations
@@ -17,10 +24,24 @@ from typing import Any
 from fbcl.config.report import ColumnConfig, ReportConfig
 from fbcl.errors import ConfigError
 from fbcl.reports.paper import PAPER_TABLE4, PAPER_TABLE4_MISPRINTS, PaperCell
-from fbcl.reports.runs import RunRecord, report_layouts
-from fbcl.reports.tables import DASH, MEAN, Report, SuccessCell, csv_text, markdown_table, short_id, success_cells
+from fbcl.reports.runs import FailedRun, RunRecord, report_layouts
+from fbcl.reports.tables import (
+    DASH,
+    MEAN,
+    MISSING,
+    PassRate,
+    Report,
+    SuccessCell,
+    csv_text,
+    failed_lines,
+    markdown_table,
+    short_id,
+    success_cells,
+)
 
 COMMANDS = ("train", "validate")  # the runs a column may hold: a trained network's or a policy's pass
+CURVES = True  # the train columns' learning curves
+PASS_ROW = "pass"  # the intervals table's row of the pass rate over seeds
 
 
 def check_columns(columns: Sequence[ColumnConfig]) -> None:
@@ -59,6 +80,26 @@ def column_runs(columns: Sequence[ColumnConfig], records: Sequence[RunRecord]) -
     return out
 
 
+def compare_columns(rc: ReportConfig) -> list[ColumnConfig]:
+    """One column per report.compare entry, after the declared ones: its runs' records carry the
+    entry's label as their stage."""
+    return [ColumnConfig(label=entry.name(), stage=entry.name()) for entry in rc.compare]
+
+
+def failed_columns(columns: Sequence[ColumnConfig], failed: Sequence[FailedRun]) -> dict[str, list[FailedRun]]:
+    """Column label -> the failed runs that would have filled it (its stage, and its param's value
+    when it has one; a failed run that never logged the param counts for each column of its stage)."""
+    out: dict[str, list[FailedRun]] = {c.label: [] for c in columns}
+    for f in failed:
+        for column in columns:
+            if column.stage != f.stage:
+                continue
+            if column.param is not None and f.params.get(column.param, column.value) != column.value:
+                continue
+            out[column.label].append(f)
+    return out
+
+
 def paper_cells(column: str, layouts: Sequence[str]) -> dict[str, PaperCell | None]:
     """The paper's cells of ``column`` for ``layouts`` (None where the paper has no such layout),
     and their mean (the printed percentages averaged, the counts summed; not printed in the paper)."""
@@ -86,24 +127,40 @@ def _paper_text(cell: PaperCell | None) -> str:
     return DASH if cell is None else f"{cell.percent:.1f}% ({cell.successes}/{cell.trials})"
 
 
-def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
-    """The table (Markdown, CSV, figure) from checked runs; every missing metric raises here."""
+def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[FailedRun] = ()) -> Report:
+    """The table (Markdown, CSV, figures) from checked runs; every missing metric raises here."""
     check_columns(rc.columns)
+    columns = [*rc.columns, *compare_columns(rc)]
     layouts = report_layouts(rc.layouts, records)
-    by_column = column_runs(rc.columns, records)
+    by_column = column_runs(columns, records)
+    failed_by_column = failed_columns(columns, failed)
     cells = {label: success_cells(runs, layouts) for label, runs in by_column.items() if runs}
+    passes = {label: PassRate.of(runs, layouts) for label, runs in by_column.items() if runs}
+    missing = [c.label for c in columns if not by_column[c.label] and failed_by_column[c.label]]
     rows = [*layouts, MEAN]
-    labels = [c.label for c in rc.columns]
+    labels = [c.label for c in columns]
 
     def cell_of(label: str, row: str) -> SuccessCell | None:
         return cells[label][row] if label in cells else None
 
-    def text_of(label: str, row: str) -> str:
+    def text_of(label: str, row: str, intervals: bool = False) -> str:
         cell = cell_of(label, row)
-        return DASH if cell is None else cell.text()
+        if cell is None:
+            return MISSING if label in missing else DASH
+        return cell.interval_text() if intervals else cell.text()
 
     fbcl_table = markdown_table(
         ["layout", *labels], [[row, *(text_of(label, row) for label in labels)] for row in rows]
+    )
+    interval_rows = [[row, *(text_of(label, row, intervals=True) for label in labels)] for row in rows]
+    interval_rows.append(
+        [
+            f"{PASS_ROW} (every layout ≥ P_success)",
+            *(passes[label].text() if label in passes else (MISSING if label in missing else DASH) for label in labels),
+        ]
+    )
+    interval_rows.append(
+        ["P_success", *(passes[label].threshold_text() if label in passes else DASH for label in labels)]
     )
     paper_columns = [c for c in rc.columns if c.paper is not None]
     paper = {c.label: paper_cells(str(c.paper), layouts) for c in paper_columns} if rc.paper else {}
@@ -113,18 +170,35 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
         "fbcl's runs. A cell: success in % of the layout's validation starts (successes/starts) in the "
         "run's full suite pass (fbcl train: the final pass, `final/<ENV>/success_rate`; fbcl validate: "
         "`val/<ENV>/success_rate`). Over several runs (seeds): mean ± sample std of the percentages, and "
-        f"the mean successes. `{MEAN}`: per run the mean over the layouts above, then over the runs.",
+        f"the mean successes. `{MEAN}`: per run the mean over the layouts above, then over the runs. "
+        f"`{MISSING}`: every run of the column failed (listed below).",
         "",
         fbcl_table,
         "",
         "Runs per column:",
         "",
     ]
-    for column in rc.columns:
+    for column in columns:
         runs = by_column[column.label]
         picked = f", {column.param}={column.value}" if column.param else ""
-        ids = ", ".join(f"`{short_id(r.run_id)}`" for r in runs) or "none"
-        md.append(f"- {column.label} (stage `{column.stage}`{picked}): {ids}")
+        ids = ", ".join(f"`{short_id(r.run_id)}`" for r in runs) or (MISSING if column.label in missing else "none")
+        lost = failed_by_column[column.label]
+        also = f"; failed: {', '.join(f'`{short_id(f.run_id)}`' for f in lost)}" if lost else ""
+        origin = runs[0].key if runs and runs[0].source else f"stage `{column.stage}`{picked}"
+        md.append(f"- {column.label} ({origin}): {ids}{also}")
+    md += failed_lines(failed)
+    md += [
+        "",
+        "## Means with 95 % intervals over seeds",
+        "",
+        "Each mean of the table above with its 95 % percentile bootstrap interval over the column's runs "
+        "(10,000 resamples, numpy default_rng(0); one run: [x, x]), in %. "
+        f"`{PASS_ROW}`: the runs whose every layout above has success ≥ the run's P_success (a train run's "
+        "`curriculum.p_success`, a validate run's `validation.p_success`), k/n with its 95 % Wilson score "
+        "interval.",
+        "",
+        markdown_table(["layout", *labels], interval_rows),
+    ]
     if paper:
         md += [
             "",
@@ -146,12 +220,17 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
     headers = ["layout"]
     for label in labels:
         headers += [f"{label}_mean_pct", f"{label}_std_pct", f"{label}_n", f"{label}_starts", f"{label}_runs"]
+    for label in labels:
+        headers += [f"{label}_ci_lo_pct", f"{label}_ci_hi_pct"]
     csv_rows: list[list[Any]] = []
     for row in rows:
         line: list[Any] = [row]
         for label in labels:
             c = cell_of(label, row)
             line += [None] * 4 + [0] if c is None else [c.mean, c.std, c.n, c.starts, c.runs]
+        for label in labels:
+            c = cell_of(label, row)
+            line += [None, None] if c is None or c.ci is None else list(c.ci)
         csv_rows.append(line)
     data: dict[str, Any] = {
         "layouts": layouts,
@@ -163,24 +242,48 @@ def build(rc: ReportConfig, records: Sequence[RunRecord]) -> Report:
                 "paper": c.paper,
                 "runs": [r.run_id for r in by_column[c.label]],
                 "cells": {row: cell.to_dict() for row, cell in cells.get(c.label, {}).items()},
+                **_pass_fields(passes.get(c.label)),
+                "missing": c.label in missing,
+                "failed": [f.run_id for f in failed_by_column[c.label]],
             }
-            for c in rc.columns
+            for c in columns
         },
         "paper": {
             label: {row: None if cell is None else cell._asdict() for row, cell in column.items()}
             for label, column in paper.items()
         },
+        "failed": [f.run_id for f in failed],
     }
-    from fbcl.reports.figures import table4_figure
+    from fbcl.reports.figures import learning_curves_figure, table4_figure
 
-    figure = table4_figure(layouts, labels, cells, paper, MEAN)
+    figures = {"table4.png": table4_figure(layouts, labels, cells, paper, MEAN, missing)}
+    # the train columns only: a validate run (the APF) plays once and has no rounds
+    trained = [(c.label, [r.history for r in by_column[c.label] if r.command == "train"]) for c in columns]
+    curves = learning_curves_figure(
+        "Validation success per curriculum round (mean over seeds, band: lowest to highest seed)",
+        layouts,
+        trained,
+    )
+    if curves is not None:
+        figures["table4_curves.png"] = curves
+    else:
+        md += ["", "No learning curves: no train run of the columns logged a round's validation (`val/<ENV>/...`)."]
     return Report(
         kind="table4",
         texts={"table4.md": "\n".join(md) + "\n", "table4.csv": csv_text(headers, csv_rows)},
-        figures={"table4.png": figure},
+        figures=figures,
         data=data,
         summary=fbcl_table,
     )
+
+
+def _pass_fields(rate: PassRate | None) -> dict[str, Any]:
+    """A column's pass rate in its data: pass (k), pass_n (n), pass_rate, pass_ci, p_success."""
+    if rate is None:
+        return {"pass": 0, "pass_n": 0, "pass_rate": None, "pass_ci": None, "p_success": []}
+    fields = rate.to_dict()
+    fields["pass_n"] = fields.pop("runs")
+    return fields
 
 
 def paper_refs(rc: ReportConfig) -> set[str]:

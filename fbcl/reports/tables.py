@@ -2,7 +2,10 @@
 the :class:`Report` a kind builds in memory before anything is written.
 
 A cell over several runs is the mean ± the sample standard deviation (ddof = 1) of the runs'
-values: the spread a reader would see rerunning one seed, not the standard error of the mean.
+values: the spread a reader would see rerunning one seed, not the standard error of the mean. Each
+mean also has its 95 % percentile bootstrap interval over the runs (:class:`Interval`, what a claim
+about the mean rests on), and a column's or group's runs their pass rate k/n with its Wilson score
+interval (:class:`PassRate`); :mod:`fbcl.reports.stats` computes both.
 """
 
 from __future__ import annotations
@@ -18,11 +21,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from fbcl.reports.runs import RunRecord
+    from fbcl.reports.runs import FailedRun, RunRecord
 
 log = logging.getLogger(__name__)
 
 DASH = "–"  # an empty cell: no run fills it
+MISSING = "missing"  # a cell whose runs all failed (report.failed): no finished run fills it
 
 
 def mean_std(values: Sequence[float]) -> tuple[float | None, float | None]:
@@ -54,11 +58,24 @@ class SuccessCell:
     std: float | None  # sample std over the runs, percentage points; None under two runs
     n: float | None  # successful episodes, mean over the runs
     starts: float | None  # starts (episodes) per run, mean over the runs (all equal in practice)
+    ci: tuple[float, float] | None = None  # the mean's 95 % bootstrap interval over the runs, %
 
     @classmethod
     def of(cls, percents: Sequence[float], successes: Sequence[float], starts: Sequence[float]) -> SuccessCell:
         mean, std = mean_std(percents)
-        return cls(len(percents), mean, std, mean_std(successes)[0], mean_std(starts)[0])
+        ci = Interval.of(percents)
+        return cls(len(percents), mean, std, mean_std(successes)[0], mean_std(starts)[0], ci.bounds)
+
+    def point(self) -> tuple[float, float, float] | None:
+        """(mean, lo, hi) in % for a figure, None without a value."""
+        if self.mean is None or self.ci is None:
+            return None
+        return self.mean, self.ci[0], self.ci[1]
+
+    def interval_text(self) -> str:
+        """ "62.5 [50.0, 75.0]": the mean % and its 95 % interval."""
+        lo, hi = self.ci if self.ci is not None else (None, None)
+        return Interval(self.mean, lo, hi, self.runs).text()
 
     def text(self) -> str:
         """The paper's spelling, "92.3% (369/400)"; over several runs "92.3 ± 1.2% (369.3/400)"."""
@@ -68,7 +85,98 @@ class SuccessCell:
         return f"{self.mean:.1f}{spread}% ({number(self.n)}/{number(self.starts)})"
 
     def to_dict(self) -> dict[str, Any]:
-        return {"runs": self.runs, "mean_pct": self.mean, "std_pct": self.std, "n": self.n, "starts": self.starts}
+        return {
+            "runs": self.runs,
+            "mean_pct": self.mean,
+            "std_pct": self.std,
+            "ci_pct": None if self.ci is None else list(self.ci),
+            "n": self.n,
+            "starts": self.starts,
+        }
+
+
+@dataclass
+class Interval:
+    """A mean over runs with its 95 % percentile bootstrap interval (fbcl.reports.stats.bootstrap_ci)."""
+
+    mean: float | None  # None: no run has a value
+    lo: float | None
+    hi: float | None
+    runs: int  # the values it summarises
+
+    @classmethod
+    def of(cls, values: Sequence[float]) -> Interval:
+        from fbcl.reports.stats import bootstrap_ci
+
+        vals = [float(v) for v in values if v is not None and not math.isnan(float(v))]
+        if not vals:
+            return cls(None, None, None, 0)
+        lo, hi = bootstrap_ci(vals)
+        return cls(sum(vals) / len(vals), lo, hi, len(vals))
+
+    @property
+    def bounds(self) -> tuple[float, float] | None:
+        return None if self.lo is None or self.hi is None else (self.lo, self.hi)
+
+    def point(self) -> tuple[float, float, float] | None:
+        """(mean, lo, hi) for a figure, None without a value."""
+        if self.mean is None or self.lo is None or self.hi is None:
+            return None
+        return self.mean, self.lo, self.hi
+
+    def text(self, decimals: int = 1) -> str:
+        if self.mean is None or self.lo is None or self.hi is None:
+            return DASH
+        return f"{self.mean:.{decimals}f} [{self.lo:.{decimals}f}, {self.hi:.{decimals}f}]"
+
+    def to_json(self, scale: float = 1.0) -> dict[str, Any]:
+        """``{"mean": m, "ci": [lo, hi]}``, each divided by ``scale`` (100: % to a fraction)."""
+        if self.mean is None or self.lo is None or self.hi is None:
+            return {"mean": None, "ci": None}
+        return {"mean": self.mean / scale, "ci": [self.lo / scale, self.hi / scale]}
+
+
+@dataclass
+class PassRate:
+    """How many of the runs pass every layout (rate >= the run's P_success): k/n and its 95 %
+    Wilson score interval (fbcl.reports.stats.wilson_interval)."""
+
+    k: int
+    n: int
+    lo: float | None  # fractions; None for n = 0
+    hi: float | None
+    p_success: list[float]  # the distinct thresholds the runs were judged by
+
+    @classmethod
+    def of(cls, runs: Sequence[RunRecord], layouts: Sequence[str]) -> PassRate:
+        from fbcl.reports.stats import wilson_interval
+
+        k = sum(1 for r in runs if r.passes_all(layouts))
+        n = len(runs)
+        lo, hi = wilson_interval(k, n) if n else (None, None)
+        return cls(k, n, lo, hi, sorted({r.p_success() for r in runs}))
+
+    @property
+    def rate(self) -> float | None:
+        return self.k / self.n if self.n else None
+
+    def text(self) -> str:
+        """ "7/7 (100% [64.6, 100.0])"."""
+        if not self.n or self.lo is None or self.hi is None:
+            return DASH
+        return f"{self.k}/{self.n} ({100.0 * self.k / self.n:.0f}% [{100.0 * self.lo:.1f}, {100.0 * self.hi:.1f}])"
+
+    def threshold_text(self) -> str:
+        return ", ".join(f"{p:g}" for p in self.p_success) or DASH
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "pass": self.k,
+            "runs": self.n,
+            "pass_rate": self.rate,
+            "pass_ci": None if self.lo is None or self.hi is None else [self.lo, self.hi],
+            "p_success": self.p_success,
+        }
 
 
 @dataclass
@@ -158,6 +266,22 @@ class Report:
 
 
 MEAN = "mean"  # the label of the mean row
+
+
+def failed_lines(failed: Sequence[FailedRun]) -> list[str]:
+    """Markdown lines listing the failed jobs' runs (report.failed), none when there are none."""
+    if not failed:
+        return []
+    lines = [
+        "",
+        f"Failed runs (report.failed), not counted in any cell; a column or group without a finished run "
+        f"shows `{MISSING}`:",
+        "",
+    ]
+    for f in failed:
+        error = f": {f.error.splitlines()[0][:200]}" if f.error else ""
+        lines.append(f"- `{f.run_id}` (stage `{f.stage}`, {f.name or 'unnamed'}, {f.status}{error})")
+    return lines
 
 
 def success_cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str, SuccessCell]:

@@ -1,16 +1,28 @@
 """MLflow tracking for every fbcl command: one run per job, sweep parents, resume (docs/tracking.md).
 
-Importing this package does not import MLflow; that happens when a run starts.
+One module per role: ``store`` (where runs live, the tags, finding runs), ``params`` (params and
+the config hash), ``provenance`` (the code version), ``naming`` (run names, descriptions),
+``hydra_job`` (the Hydra job a run belongs to), ``exits`` (how a run ended, SIGTERM), ``parents``
+(a sweep's or pipeline's parent run and its lock), ``tracker`` (a run's lifecycle), ``records``
+(params, metrics and artifacts), ``models`` (logged models), ``artifact_uris`` (URIs as local
+files), ``server`` (one local MLflow server in front of a SQLite store). The names below are the
+package's public ones. Importing this package does not import MLflow; that happens when a run starts.
 """
 
+from fbcl.tracking.artifact_uris import resolve_artifact_uri
+from fbcl.tracking.naming import default_run_name, rates_summary, run_description
 from fbcl.tracking.params import HASH_EXCLUDE, config_hash, config_params, flatten, resolved_container
+from fbcl.tracking.provenance import code_version, git_commit
+from fbcl.tracking.records import CONFIG_ARTIFACT
 from fbcl.tracking.store import (
+    EXPERIMENT_KIND,
     TAG_CODE_VERSION,
     TAG_COMMAND,
     TAG_CONFIG_HASH,
     TAG_CURRICULUM,
     TAG_DESCRIPTION,
     TAG_ERROR,
+    TAG_EXPERIMENT_KIND,
     TAG_GIT_COMMIT,
     TAG_JOB,
     TAG_OUTPUT_DIR,
@@ -27,19 +39,11 @@ from fbcl.tracking.store import (
     resolve_tracking_uri,
     ui_command,
 )
-from fbcl.tracking.tracker import (
-    CONFIG_ARTIFACT,
-    Tracker,
-    code_version,
-    default_run_name,
-    git_commit,
-    rates_summary,
-    resolve_artifact_uri,
-    run_description,
-)
+from fbcl.tracking.tracker import Tracker
 
 __all__ = [
     "CONFIG_ARTIFACT",
+    "EXPERIMENT_KIND",
     "HASH_EXCLUDE",
     "TAG_CODE_VERSION",
     "TAG_COMMAND",
@@ -47,6 +51,7 @@ __all__ = [
     "TAG_CURRICULUM",
     "TAG_DESCRIPTION",
     "TAG_ERROR",
+    "TAG_EXPERIMENT_KIND",
     "TAG_GIT_COMMIT",
     "TAG_JOB",
     "TAG_OUTPUT_DIR",

@@ -19,7 +19,10 @@ log = logging.getLogger(__name__)
 # it continues an earlier run (`resume`), where it is recorded (`logger.*`) and Hydra's own
 # bookkeeping (`hydra.*`, e.g. timestamped output dirs). Leaving them out lets `resume=true` find
 # the interrupted run, whose config differs from the new launch in exactly these keys.
-HASH_EXCLUDE: tuple[str, ...] = ("resume", "out", "logger", "hydra")
+# Left out of the config hash: how a run is recorded, and the held-out test suite (``test``), which
+# plays the trained network after the final pass and changes nothing the run trains or validates,
+# so a run stored before a test suite existed keeps its hash and its resume.
+HASH_EXCLUDE: tuple[str, ...] = ("resume", "out", "logger", "hydra", "test")
 
 # MLflow's limits (mlflow.utils.validation): longer values are refused or silently truncated.
 MAX_PARAM_KEY = 250

@@ -5,13 +5,16 @@ submitit run them in parallel processes, and parallel processes that all open a 
 on a store that does not exist yet, all but one of them die creating its tables (measured: 3 of 4
 processes). On an existing store SQLite's busy timeout (MLflow sets 20 s) queues their writes,
 and nothing was lost in the same test, but every job still holds the file for each write.
-:func:`parallel_tracking`, which the CLI wraps around every ``-m`` sweep, puts one
-``mlflow server`` (the only process that opens the file) in front of the store the jobs would use
-and hands the jobs its URI. Artifacts never pass through it: the experiment's artifact root is a
-local folder (``outputs/mlartifacts``) that every job writes to directly, as without a server.
+:func:`serve_store` puts one ``mlflow server`` (the only process that opens the file) in front of
+the store the jobs would use, for the jobs to write through. Artifacts never pass through it: the
+experiment's artifact root is a local folder (``outputs/mlartifacts``) that every job writes to
+directly, as without a server. This module owns the server, which launchers need one
+(:func:`needs_single_writer`) and how a job tells that it writes through one (:func:`served_store`);
+the console script decides for a ``-m`` sweep (fbcl.commands.parallel_sweep), the pipeline runner
+for its stages.
 
-    with parallel_tracking(["-m", "seed=0,1", "hydra/launcher=joblib"]) as argv:
-        ...  # argv ends with logger.tracking_uri=http://127.0.0.1:PORT
+    with serve_store("sqlite:////data/mlflow.db", "/data/mlartifacts", "fbcl") as url:
+        ...  # jobs started here write through url (http://127.0.0.1:PORT)
 
 MLflow is imported by the functions that need it, never at import (see fbcl.tracking.store).
 """
@@ -20,7 +23,6 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
-import io
 import logging
 import os
 import signal
@@ -31,18 +33,13 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import Any
 from urllib.parse import urlparse
 
 from fbcl.tracking.store import (
-    artifact_location,
     client_for,
     ensure_experiment,
-    logger_config,
-    resolve_tracking_uri,
     ui_command,
 )
 
@@ -67,14 +64,6 @@ _TARGET_NAMES = {
 SEQUENTIAL_LAUNCHERS = frozenset({"basic"})  # every other launcher is taken to run jobs in parallel
 # Their jobs may run on other machines, which cannot reach a server on this machine's 127.0.0.1.
 REMOTE_LAUNCHERS = frozenset({"submitit", "submitit_slurm", "ray_aws"})
-# The extra that installs each launcher's plugin (pyproject.toml), for the error when it is missing.
-_EXTRAS = {
-    "joblib": "joblib",
-    "ray": "ray",
-    "ray_aws": "ray",
-    "submitit_slurm": "submitit",
-    "submitit_local": "submitit",
-}
 
 
 def launcher_name(launcher: str | None) -> str:
@@ -94,7 +83,7 @@ def is_sqlite(tracking_uri: str) -> bool:
 
 def served_store(tracking_uri: str | None) -> str | None:
     """The SQLite store behind ``tracking_uri`` when that is the local server of the sweep this
-    process is a job of (:func:`parallel_tracking`), else None. The server stops with the sweep, so
+    process is a job of (:func:`serve_store`), else None. The server stops with the sweep, so
     a "where to look at the run" line should name the store (``mlflow ui --backend-store-uri ...``)."""
     url, _, store = os.environ.get(ENV_SERVED, "").partition(" ")
     return store if tracking_uri and store and tracking_uri.rstrip("/") == url else None
@@ -302,186 +291,13 @@ def local_server(
             )
 
 
-# -- around a sweep -----------------------------------------------------------------------------
-
-
-@dataclass
-class _Plan:
-    """A parallel sweep over a SQLite store: its launcher, the store, the experiment and its artifact
-    root, and whether the jobs may run on other machines (then no local server can serve them)."""
-
-    launcher: str
-    store_uri: str
-    artifacts: str
-    experiment: str
-    remote: bool
-
-
-def _split_argv(argv: Sequence[str]) -> list[str] | None:
-    """The overrides of a Hydra command line (flags such as ``-m`` left out), or None if Hydra
-    would refuse it (Hydra then says why itself)."""
-    from hydra._internal.utils import get_args_parser
-
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            args = get_args_parser().parse_args(list(argv))
-    except SystemExit:
-        return None
-    return list(args.overrides)
-
-
-def _first_job(overrides: Sequence[str]) -> list[str]:
-    """The overrides of the sweep's first job, as Hydra's basic sweeper expands them; sweeps it
-    cannot expand (another sweeper's syntax) are left out."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-    from hydra.errors import HydraException
-
-    parsed = OverridesParser.create().parse_overrides(list(overrides))
-    try:
-        batches = BasicSweeper.split_arguments(parsed, None)
-    except HydraException:
-        return [str(o.input_line) for o in parsed if not o.is_sweep_override()]
-    return list(batches[0][0]) if batches and batches[0] else []
-
-
-def _tracking_override(overrides: Sequence[str]) -> tuple[int | None, bool]:
-    """(index in ``overrides`` of the last ``logger.tracking_uri=`` override or None, whether it is a sweep)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    found: tuple[int | None, bool] = (None, False)
-    for i, o in enumerate(OverridesParser.create().parse_overrides(list(overrides))):
-        if o.key_or_group == "logger.tracking_uri":
-            found = (i, o.is_sweep_override())  # the last one wins, as in Hydra
-    return found
-
-
-def _ray_is_remote(launcher_cfg: Any) -> bool:
-    """Whether ``hydra.launcher.ray.init.address`` names a Ray cluster on another machine."""
-    address = launcher_cfg.get("ray", {}).get("init", {}).get("address")
-    if address in (None, "", "auto", "local"):
-        return False
-    text = str(address)
-    host = urlparse(text if "://" in text else f"ray://{text}").hostname or ""
-    return host not in ("127.0.0.1", "localhost", "::1", socket.gethostname(), socket.getfqdn())
-
-
-def _plan(overrides: Sequence[str]) -> _Plan | None:
-    """The store a sweep's jobs would write to, when they need a single writer in front of it."""
-    import importlib.util
-
-    from hydra import compose, initialize_config_dir
-    from hydra.errors import HydraException
-    from omegaconf import OmegaConf
-    from omegaconf.errors import OmegaConfBaseException
-
-    from fbcl.config.loader import conf_dir
-    from fbcl.config.schema import register_configs
-    from fbcl.errors import ConfigError
-
-    try:
-        if _tracking_override(overrides)[1]:
-            log.warning("logger.tracking_uri is swept: each job writes to its store directly, with no server")
-            return None
-        register_configs()
-        # the config the first job composes: its launcher and its logger, experiment presets included
-        with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-            cfg = compose("config", overrides=_first_job(overrides), return_hydra_config=True)
-        target = str(OmegaConf.select(cfg, "hydra.launcher._target_", default="") or "")
-        name = launcher_name(target)
-        settings = logger_config(cfg)
-        uri = resolve_tracking_uri(settings)
-        if not settings.enabled or not needs_single_writer(name, uri):
-            return None
-        remote = name in REMOTE_LAUNCHERS or (name == "ray" and _ray_is_remote(cfg.hydra.launcher))
-        artifacts = artifact_location(uri, settings)
-        # created here, once: parallel jobs would race creating the tables (and the server must not)
-        ensure_experiment(client_for(uri), settings.experiment, artifacts)
-    except (HydraException, OmegaConfBaseException, ConfigError) as exc:
-        log.debug("sweep %s: no server (%s); the jobs report it when they run", list(overrides), exc)
-        return None
-    try:
-        installed = importlib.util.find_spec(target.rsplit(".", 1)[0]) is not None
-    except ModuleNotFoundError:
-        installed = False
-    if not installed:
-        log.error(
-            "hydra/launcher=%s needs its Hydra plugin: pip install -e '.[%s]'", name, _EXTRAS.get(name, "launchers")
-        )
-        return None
-    assert artifacts is not None  # a SQLite store always has one
-    return _Plan(name, uri, artifacts, settings.experiment, remote)
-
-
-def _with_tracking_uri(argv: list[str], overrides: list[str], uri: str) -> list[str]:
-    """``argv`` with its ``logger.tracking_uri`` override replaced by ``uri``, or ``uri`` added right
-    after its last override (Hydra's argument parser takes the overrides as one run of words)."""
-    # where each override stands in argv: matched from the end, past any flag values among them
-    places: list[int] = []
-    at = len(argv) - 1
-    for text in reversed(overrides):
-        while argv[at] != text:
-            at -= 1
-        places.insert(0, at)
-        at -= 1
-    new = list(argv)
-    index, _ = _tracking_override(overrides)
-    if index is not None:
-        word = argv[places[index]]
-        prefix = word[: len(word) - len(word.lstrip("+"))]
-        new[places[index]] = f"{prefix}logger.tracking_uri={uri}"
-    else:
-        new.insert(places[-1] + 1 if places else len(new), f"logger.tracking_uri={uri}")
-    return new
-
-
-@contextlib.contextmanager
-def parallel_tracking(overrides: Sequence[str]) -> Iterator[list[str]]:
-    """Around a ``-m`` sweep: when its launcher runs jobs in parallel and the jobs would write to a
-    SQLite store, run :func:`local_server` over that store for the sweep and yield ``overrides``
-    with ``logger.tracking_uri=http://127.0.0.1:PORT`` (replacing one given); else yield
-    ``overrides`` unchanged and start nothing.
-
-    ``overrides`` is the command line after the command (``["-m", "seed=0,1", "hydra/launcher=joblib"]``;
-    flags are allowed). The launcher and the store are those the sweep's first job composes:
-    ``hydra/launcher=`` (default basic) and ``logger.tracking_uri=``, else ``$MLFLOW_TRACKING_URI``,
-    else ``sqlite:///<cwd>/outputs/mlflow.db``. Launchers whose jobs may run on other machines
-    (submitit's Slurm, Ray on a remote cluster) cannot reach a server on 127.0.0.1: for them the
-    store and experiment are only created up front (so the jobs do not race creating them) and a
-    warning says to use a shared server.
-    """
-    argv = list(overrides)
-    words = _split_argv(argv)
-    plan = _plan(words) if words is not None else None
-    if plan is None or words is None:
-        yield argv
-        return
-    if plan.remote:
-        log.warning(
-            "hydra/launcher=%s may run jobs on other machines, which cannot reach a local MLflow server: "
-            "they write to %s directly (SQLite over a network file system may lose writes); on a "
-            "cluster, run a shared server and pass logger.tracking_uri=http://HOST:PORT",
-            plan.launcher,
-            plan.store_uri,
-        )
-        yield argv
-        return
-    with serve_store(plan.store_uri, plan.artifacts, plan.experiment) as url:
-        if url is None:
-            yield argv
-            return
-        log.info(
-            "hydra/launcher=%s runs jobs in parallel: they write to %s through %s", plan.launcher, plan.store_uri, url
-        )
-        yield _with_tracking_uri(argv, words, url)
-
-
 @contextlib.contextmanager
 def serve_store(store_uri: str, artifacts: str | Path, experiment: str) -> Iterator[str | None]:
     """For parallel jobs of this machine: :func:`local_server` over the SQLite ``store_uri`` as their
     one writer, with the environment their runs read (:data:`ENV_SERVED`), for the block. Yields the
     server's URI, or None when no server could start; the store and ``experiment`` exist by then,
-    so the jobs can write to it directly. The sweep's CLI and the pipeline runner both use this."""
+    so the jobs can write to it directly. When the block ends, the line of how to open the
+    experiment's runs table on the store is logged."""
     with contextlib.ExitStack() as stack:
         try:
             url = stack.enter_context(local_server(store_uri, artifacts, experiments=[experiment]))
@@ -494,8 +310,10 @@ def serve_store(store_uri: str, artifacts: str | Path, experiment: str) -> Itera
         # the jobs' MLflow clients (requests) would send a loopback URL to $http_proxy too
         loopback = f"{os.environ.get('no_proxy') or os.environ.get('NO_PROXY') or ''},{HOST},localhost".lstrip(",")
         served.update({"no_proxy": loopback, "NO_PROXY": loopback})
+        made = client_for(store_uri).get_experiment_by_name(experiment)  # by local_server, before it started
+        runs = ui_command(store_uri, made.experiment_id if made is not None else None)
         try:
             with _environ(served):
                 yield url
         finally:
-            log.info("the runs: %s", ui_command(store_uri))
+            log.info("the runs: %s", runs)

@@ -46,6 +46,11 @@ TAG_ERROR = "fbcl.error"  # the exception that ended a FAILED run
 TAG_PARENT = "mlflow.parentRunId"
 TAG_RUN_NAME = "mlflow.runName"
 TAG_DESCRIPTION = "mlflow.note.content"  # what the MLflow UI shows as the run's description
+MAX_TAG = 5000  # characters of a tag value fbcl writes (MLflow's limit is 8000)
+
+# On the experiment: MLflow 3's UI opens an experiment of this kind on its runs, not on GenAI onboarding
+TAG_EXPERIMENT_KIND = "mlflow.experimentKind"
+EXPERIMENT_KIND = "custom_model_development"
 
 TERMINAL = ("FINISHED", "FAILED", "KILLED")
 
@@ -134,13 +139,19 @@ def client_for(uri: str) -> MlflowClient:
 
 
 def ensure_experiment(client: MlflowClient, name: str, location: str | None) -> str:
-    """The id of experiment ``name``, created with ``location`` as its artifact root if missing."""
+    """The id of experiment ``name``, created with ``location`` as its artifact root if missing.
+
+    The experiment is tagged ``mlflow.experimentKind=custom_model_development`` (training runs, so
+    the UI opens on its runs table): when created, and when an existing one has no kind yet.
+    """
     from mlflow.exceptions import MlflowException
 
     exp = client.get_experiment_by_name(name)
     if exp is None:
         try:
-            return client.create_experiment(name, artifact_location=location)
+            return client.create_experiment(
+                name, artifact_location=location, tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND}
+            )
         except MlflowException:  # another process created it first
             exp = client.get_experiment_by_name(name)
             if exp is None:
@@ -151,6 +162,8 @@ def ensure_experiment(client: MlflowClient, name: str, location: str | None) -> 
             f"restore it (mlflow experiments restore --experiment-id {exp.experiment_id}) "
             f"or choose another name"
         )
+    if TAG_EXPERIMENT_KIND not in exp.tags:  # made before fbcl tagged its experiments, or by someone else
+        client.set_experiment_tag(exp.experiment_id, TAG_EXPERIMENT_KIND, EXPERIMENT_KIND)
     return exp.experiment_id
 
 
@@ -261,10 +274,11 @@ def find_finished_run(config_hash: str, command: str, cfg: Any = None, code_vers
 
 
 def ui_command(uri: str, experiment_id: str | None = None, run_id: str | None = None) -> str:
-    """How to look at a run: the `mlflow ui` command for a database store, the URL for a server."""
+    """How to look at a run, or with no ``run_id`` the experiment's runs table (a sweep's, a
+    pipeline's jobs): the `mlflow ui` command for a database store, the URL for a server."""
     where = ""
     if experiment_id is not None:
-        where = f"#/experiments/{experiment_id}" + (f"/runs/{run_id}" if run_id else "")
+        where = f"#/experiments/{experiment_id}/runs" + (f"/{run_id}" if run_id else "")
     if urlparse(uri).scheme in ("http", "https"):
         return f"open {uri.rstrip('/')}/{where}"
     url = f"http://127.0.0.1:5000/{where}"

@@ -21,8 +21,9 @@ from omegaconf import DictConfig
 
 from fbcl.agents.dqn import DQNAgent, GreedyPolicy, load_greedy_policy
 from fbcl.curriculum import CurriculumController, Decision, derive_layout_seed, furthest_round
-from fbcl.curriculum.controller import TrainingLayout
+from fbcl.curriculum.records import TrainingLayout
 from fbcl.evaluation import evaluate_suite
+from fbcl.evaluation.held_out import evaluate_test_suite
 from fbcl.evaluation.results import SuiteResult
 from fbcl.layouts.model import Layout
 from fbcl.layouts.resolve import arena_params, layout_from_config, load_layout_file
@@ -62,6 +63,8 @@ class TrainResult:
     ui: str | None = None  # the command that opens the MLflow UI on the run's store
     model_uri: str | None = None  # the final network as an MLflow model (models:/m-...), if logged
     attempts: int = 1  # curriculum.restart_after: the attempts the run took (1 = it never restarted)
+    test: dict[str, float] | None = None  # success rate per held-out test entry (cfg.test); None for test=none
+    test_mean_success_rate: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -339,6 +342,21 @@ class CurriculumTrainer:
         result = self._final_pass(policy, "final", last_round)
         final = result.success_rates()
         mean = _mean(final)
+        test = test_mean = None
+        if self.setup.test:
+            # the held-out score: the same network on layouts, starts and noise validation never played
+            test_result = evaluate_test_suite(self.setup.test, policy)
+            self.publish.final_pass(test_result, "test", last_round)
+            test = test_result.success_rates()
+            test_mean = _mean(test)
+            log.info(
+                "test (%s): mean success %.3f over %d entries, lowest %s %.3f",
+                test_result.suite,
+                test_mean,
+                len(test),
+                min(test, key=test.__getitem__),
+                min(test.values()),
+            )
         self.tracker.log_metrics({"final/round": final_round}, step=last_round)
         self.publish.copy(final_path, "model", "final.pt")
         self.publish.figures(self.history, self.controller.validation_order(), result)
@@ -387,6 +405,8 @@ class CurriculumTrainer:
             last_mean_success_rate=last_mean,
             model_uri=model_uri,
             attempts=self.controller.attempt,
+            test=test,
+            test_mean_success_rate=test_mean,
         )
         self.publish.describe(
             self.controller.decisions[-1],
@@ -399,6 +419,7 @@ class CurriculumTrainer:
             frames=train_result.frames,
             wall_s=wall,
             attempts=self.controller.attempt,
+            test=test,
         )
         return train_result
 

@@ -15,6 +15,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from fbcl.curriculum import CurriculumController, Decision
 from fbcl.evaluation.results import SuiteResult, outcome_metrics
 from fbcl.layouts.model import Layout
@@ -139,6 +141,7 @@ def train_summary(
     wall_s: float,
     stop: Decision,
     attempts: int = 1,
+    test: Mapping[str, float] | None = None,
 ) -> str:
     """One line for the runs table, e.g. ``V1 1.000 V4 0.975 mean 0.988; 5 rounds, 3 training
     layouts (T1 T2 T3), 2.6k frames, 42 s; done: all 2 validation layouts passed (success >= 0.99)``."""
@@ -152,6 +155,9 @@ def train_summary(
     names = list(training_layouts)
     shown = " ".join(names) if len(names) <= 6 else f"{names[0]} … {names[-1]}"
     why = stop.reason.split("; the run ends")[0]  # a budget's reason goes on with what it would have done
+    if test:
+        lowest = min(test, key=test.__getitem__)
+        text += f"; test mean {float(np.mean(list(test.values()))):.3f} (lowest {lowest} {test[lowest]:.3f})"
     return (
         f"{text}; {rounds} round{'s' if rounds != 1 else ''}, {len(names)} training "
         f"layout{'s' if len(names) != 1 else ''} ({shown}), {_count(frames)} frames, "

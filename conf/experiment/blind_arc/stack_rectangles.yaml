@@ -1,10 +1,9 @@
 # @package _global_
-# Measured and not adopted (docs/results.md, session 16): a network that sees 8 states (0.8 s) instead of the paper's 3, with
-# half of the robots in rectangle layouts from round 1 (the defaults' since session 17). The
-# rectangles removed the defaults' corner collisions on 2 seeds of 3, and the third seed failed V9
-# turning in place, 3-4 TR then 3-4 TL over and over (docs/results.md, session 15): a cycle of 6-8
-# steps, which 3 states cannot tell from a single turn and 8 can. 8 states also hold a corner seen
-# by a side ray 12 cm of fast forward before the body reaches it.
+# Measured, not adopted (docs/results.md, stage stack_rectangles): a network that sees 8 states
+# (0.8 s) instead of the paper's 3, with half of the robots in rectangle layouts from round 1 (as
+# the defaults). The rectangles alone left a seed failing V9 turning in place, 3-4 TR then 3-4 TL
+# over and over: a cycle of 6-8 steps, which 3 states cannot tell from a single turn and 8 can.
+# 8 states also hold a corner seen by a side ray 12 cm of fast forward before the body reaches it.
 agent:
   frame_stack: 8            # states per network input, oldest first (0.1 s apart)
 curriculum:

@@ -1,13 +1,13 @@
-"""The greedy policy's turn hysteresis (agent.turn_hysteresis, policy.turn_hysteresis): which way
-each action turns, the rule on hand-made Q values, its per-robot memory in validation, checkpoints,
-the final pass of a real run, the default and the stored runs the pipelines still find, and the
-refused values."""
+"""The greedy policy and its turn hysteresis (agent.turn_hysteresis, policy.turn_hysteresis): which
+way each action turns, the rule on hand-made Q values, its per-robot memory in validation,
+checkpoints, the final pass of a real run, the default, and the policy's refused margins."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import torch
+from conftest import smoke_cfg
 from omegaconf import OmegaConf
 from torch import nn
 
@@ -143,58 +143,19 @@ def test_the_default_keeps_a_turn_and_the_paper_plays_a_plain_argmax():
     assert load_config(["agent=paper"]).agent.turn_hysteresis == 0.0
 
 
-# config_hash of each stage's seed-0 run in the store the measurements of docs/results.md were made
-# in: the stages measured before the hysteresis became the default pin agent.turn_hysteresis=0, and
-# the stage that measured the hysteresis is now the defaults.
-STORED_SEED0_HASHES = {
-    "one_ray": "802e2102ea85df21",  # paper_table4's `proposed` jobs of session 11 (91269744)
-    "cone3": "458462141b564b1b",  # dabcc3fd
-    "train_ray": "f753401d2d94d387",  # d6c98ee3: the defaults of sessions 13 and 14
-    "cone_rectangles": "2d855a9d99a3159a",  # a560d448
-    "cone_ema": "a7729e3fb6b03e73",  # d34d9d7b
-    "cone_hysteresis": "49fc7c716999d786",  # 9ae82f41: the hysteresis, the defaults of sessions 15 and 16
-    "hysteresis_rectangles": "4c18f91e329fbba0",  # 458e2ff0
-    "stack_rectangles": "c92cd5214e98bc29",  # 065f30a8
-    "cone_clearance": "799f10a93848918d",  # 96c0f275
-    "restarts": "0eb089320c8efffc",  # 7b52f8e1
-    "rectangles_restarts": "0dda02fc8b535ef1",  # b71d6b22: rectangles and restarts, the defaults since session 17
-}
-
-
-def test_blind_arc_stages_keep_the_config_hash_of_their_stored_runs(tmp_path, monkeypatch):
-    from pathlib import Path
-
-    from fbcl.pipeline import load_pipeline
-    from fbcl.pipeline.runner import run_pipeline
-    from fbcl.tracking.params import hash_of, resolved_container
-
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path}/mlflow.db")
-    spec = load_pipeline(Path(__file__).resolve().parents[1] / "pipelines" / "blind_arc.yaml")
-    plan = run_pipeline(spec, dry_run=True)
-    hashes = {stage: plan.jobs[stage][0].config_hash for stage in STORED_SEED0_HASHES}
-    assert hashes == STORED_SEED0_HASHES
-    assert [job.label for job in plan.jobs["train_ray"]] == ["seed=0", "seed=1", "seed=2"]
-    assert hash_of(resolved_container(load_config(["seed=0"]))) == STORED_SEED0_HASHES["rectangles_restarts"]
-
-
 @pytest.mark.parametrize(
     "overrides, key",
     [
-        (["agent.turn_hysteresis=-0.1"], "agent.turn_hysteresis"),
-        (["agent.turn_hysteresis=nan"], "agent.turn_hysteresis"),
         (["policy=checkpoint", "policy.path=x.pt", "policy.turn_hysteresis=-1"], "policy.turn_hysteresis"),
         (["policy=apf", "policy.turn_hysteresis=0.2"], "policy.turn_hysteresis"),
     ],
 )
-def test_bad_margins_are_refused_naming_the_key(tmp_path, overrides, key):
+def test_a_bad_policy_margin_is_refused_naming_the_key(tmp_path, overrides, key):
+    """policy.turn_hysteresis, as fbcl validate and rollout read it (agent.turn_hysteresis is refused
+    by fbcl train's checks: tests/test_config_refusals.py)."""
     (tmp_path / "x.pt").write_text("")
-    if overrides[0].startswith("agent"):
-        with pytest.raises(ConfigError, match=key):
-            _agent(*overrides)
-    else:
-        with pytest.raises(ConfigError, match=key):
-            policy_from_config(load_config(overrides))
+    with pytest.raises(ConfigError, match=key):
+        policy_from_config(load_config(overrides))
 
 
 def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_path, monkeypatch):
@@ -202,7 +163,6 @@ def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_p
     round's checkpoint, reloaded, and the last network) play the hysteresis."""
     from fbcl.training import loop, train
 
-    monkeypatch.chdir(tmp_path)
     margins: list[float] = []
     real = loop.evaluate_suite
 
@@ -211,13 +171,6 @@ def test_a_run_with_the_margin_validates_and_scores_its_final_pass_with_it(tmp_p
         return real(cfg, policy, *args, **kwargs)
 
     monkeypatch.setattr(loop, "evaluate_suite", spy)
-    cfg = load_config(
-        [
-            "experiment=smoke",
-            "torch_threads=1",
-            f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db",
-        ]
-    )
-    result = train(cfg)
+    result = train(smoke_cfg(tmp_path))
     assert result.rounds >= 1 and margins and set(margins) == {0.2}
     assert result.final_round is not None

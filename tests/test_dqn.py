@@ -1,5 +1,6 @@
-"""The DQN: n-step returns (against hand sums), the fused loss against TorchRL's DQNLoss,
-advantage learning, the EMA and learning-rate options, bad values."""
+"""The DQN agent: n-step returns (against hand sums), the fused loss against TorchRL's DQNLoss, the
+fused update against the former one, advantage learning, the EMA and learning-rate options, the
+network sized by the observation stack (agent.frame_stack)."""
 
 from __future__ import annotations
 
@@ -277,36 +278,30 @@ def test_advantage_learning_widens_the_loss_by_the_target_networks_action_gap():
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("agent.advantage_learning=1.0", "agent.advantage_learning"),
-        ("agent.ema_decay=1.0", "agent.ema_decay"),
-        ("agent.advantage_learning=-0.1", "agent.advantage_learning"),
-        ("agent.n_step=0", "agent.n_step"),
-        ("agent.lr_final=0.01", "agent.lr_final"),
-        ("agent.lr_final=0", "agent.lr_final"),
-        ("agent.lr_anneal_frames=0", "agent.lr_anneal_frames"),
-        ("agent.activation=swish", "agent.activation"),
-        ("agent.loss=huber", "agent.loss"),
-        ("agent.frames_per_batch=100", "agent.frames_per_batch"),
+        ("agent.n_step=0", r"^agent\.n_step: 0 must be an integer >= 1"),
+        ("agent.turn_hysteresis=-0.1", r"^agent\.turn_hysteresis: -0\.1 must be a number >= 0"),
     ],
 )
-def test_bad_options_are_refused(override, message):
+def test_an_agent_built_directly_runs_the_train_checks_agent_rules(override, message):
+    """DQNAgent checks its config as fbcl train does (every rule: tests/test_config_refusals.py)."""
     with pytest.raises(ConfigError, match=message):
         make_agent(override)
 
 
-@pytest.mark.parametrize(
-    "removed",
-    [
-        "agent.dueling=true",
-        "agent.rehearsal_fraction=0.25",
-        "agent.eps_spread=3",
-        "agent.target_update=soft",
-    ],
-)
-def test_removed_options_fail_at_compose(removed):
-    """Options measured worse and deleted (docs/results.md): a typo-proof schema refuses them."""
-    with pytest.raises(Exception, match=removed.split("=")[0].split(".")[1]):
-        load_config([removed])
+def test_the_default_stacks_the_papers_three_states():
+    assert load_config([]).agent.frame_stack == 3
+    assert load_config(["experiment=paper"]).agent.frame_stack == 3
+
+
+def test_an_agent_sizes_its_network_by_the_observation_stack():
+    cfg = load_config(["experiment=smoke", "agent.frame_stack=5"])
+    robot = RobotSpec.from_config(cfg.robot)
+    agent = DQNAgent.for_robot(OmegaConf.to_object(cfg.agent), robot, 2.83)
+    assert agent.obs_dim == 5 * robot.state_dim == 50
+    assert agent.greedy().frames == 5
+    assert agent.q_network(torch.zeros(2, 50)).shape == (2, 6)
+    with pytest.raises(ValueError, match="frame_stack"):
+        DQNAgent(agent.cfg, 32, 6, torch.ones(32))  # 32 values are not 5 states of a whole size
 
 
 def test_ema_follows_the_online_weights_and_is_what_validation_and_checkpoints_play(tmp_path):

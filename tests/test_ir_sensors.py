@@ -1,4 +1,5 @@
-"""Each IR sensor as a cone of rays (robot.sensor_rays, robot.sensor_aperture), in real PyBullet.
+"""The IR sensors, each a cone of rays (robot.sensor_rays, robot.sensor_aperture), in real PyBullet,
+and the training worlds' own sensor (robot.train_sensor_*).
 
 The reading is the nearest hit over the cone; one ray per sensor is the single-ray model bit for bit.
 """
@@ -6,15 +7,11 @@ The reading is the nearest hit over the cone; one ray per sensor is the single-r
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from hydra.errors import ConfigCompositionException
 from torchrl.envs.utils import check_env_specs
 
 from fbcl.commands.common import make_world
@@ -251,14 +248,11 @@ def test_noise_is_drawn_once_per_reading_not_per_ray(robot, world_spec, world_fa
         (["robot.sensor_rays=3", "robot.sensor_aperture=nan"], r"^robot\.sensor_aperture: nan must lie"),
     ],
 )
-def test_bad_cones_are_refused_naming_key_value_and_range(overrides, message):
-    cfg = load_config(overrides)
+def test_a_robot_spec_refuses_a_bad_cone_naming_key_value_and_range(overrides, message):
+    """RobotSpec.from_config, as every command builds the robot (fbcl train's checks refuse the same
+    before any work: tests/test_config_refusals.py)."""
     with pytest.raises(ConfigError, match=message):
-        RobotSpec.from_config(cfg.robot)
-    from fbcl.training.checks import check_train_config
-
-    with pytest.raises(ConfigError, match=message):  # fbcl train's checks, before any work
-        check_train_config(cfg)
+        RobotSpec.from_config(load_config(overrides).robot)
 
 
 def test_a_bad_cone_is_refused_when_a_spec_is_built_directly(robot):
@@ -277,13 +271,6 @@ def test_one_ray_is_the_sensors_own_direction_whatever_the_aperture(robot):
         assert (spec.sensor_rays, spec.sensor_aperture) == (1, 0.0)
         assert np.array_equal(spec.ray_offsets, [0.0])
     assert np.array_equal(cone(robot, 1, 0.5).ray_offsets, [0.0])
-
-
-@pytest.mark.parametrize("value", ["1.5", "three", "true"])
-def test_non_integer_rays_fail_at_compose(value):
-    with pytest.raises(ConfigCompositionException) as info:
-        load_config([f"robot.sensor_rays={value}"])
-    assert "sensor_rays" in f"{info.value} {info.value.__cause__}"
 
 
 # ---------------------------------------------------------------- a training sensor apart from the robot's
@@ -308,31 +295,6 @@ def test_without_a_training_sensor_training_reads_the_robots_own():
     assert (half.train_robot.sensor_rays, half.train_robot.sensor_aperture) == (5, 0.77)  # the unset key is the robot's
 
 
-@pytest.mark.parametrize(
-    "overrides, message",
-    [
-        (["robot.train_sensor_rays=0"], r"^robot\.train_sensor_rays: 0 must be an integer >= 1"),
-        (
-            ["robot.train_sensor_rays=3", "robot.train_sensor_aperture=3.2"],
-            r"^robot\.train_sensor_aperture: 3\.2 must lie in \[0, π\)",
-        ),
-        (["robot.train_sensor_rays=3", "robot.train_sensor_aperture=-0.5"], r"^robot\.train_sensor_aperture: -0\.5"),
-    ],
-)
-def test_bad_training_cones_are_refused_before_any_work(overrides, message):
-    from fbcl.training.checks import check_train_config
-
-    with pytest.raises(ConfigError, match=message):
-        check_train_config(load_config(overrides))
-
-
-@pytest.mark.parametrize("value", ["1.5", "three"])
-def test_non_integer_training_rays_fail_at_compose(value):
-    with pytest.raises(ConfigCompositionException) as info:
-        load_config([f"robot.train_sensor_rays={value}"])
-    assert "train_sensor_rays" in f"{info.value} {info.value.__cause__}"
-
-
 # ---------------------------------------------------------------- the env
 @pytest.mark.parametrize("rays, aperture", [(1, 0.0), (2, 0.3), (3, 0.77), (5, 1.0)])
 def test_stacked_env_passes_check_env_specs_with_cones(rays, aperture):
@@ -347,103 +309,3 @@ def test_stacked_env_passes_check_env_specs_with_cones(rays, aperture):
         assert torch.all((ps >= 0) & (ps <= REACH))
     finally:
         env.close()
-
-
-# ---------------------------------------------------------------- benchmarks/cone_replay.py
-REPLAY = Path(__file__).resolve().parents[1] / "benchmarks" / "cone_replay.py"
-
-
-@pytest.fixture(scope="module")
-def cone_replay():
-    spec = importlib.util.spec_from_file_location("cone_replay", REPLAY)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-class Forward:
-    """Always FF: drives into whatever lies ahead, so a small suite has collisions to count."""
-
-    name = "forward"
-
-    def act(self, stack: np.ndarray) -> np.ndarray:
-        return np.zeros(len(stack), dtype=np.int64)
-
-
-def test_cone_replay_plays_validate_and_counts_what_each_cone_read(cone_replay):
-    from fbcl.evaluation.runner import evaluate_layout, validation_max_steps
-    from fbcl.layouts.resolve import arena_params
-    from fbcl.layouts.suite import load_suite, validation_starts
-
-    cfg = load_config(["validation.envs=[v2]", "validation.max_starts=60"])
-    (layout,) = load_suite(cfg.validation, **arena_params(cfg))
-    cones = [(1, 0.0), (3, 0.77), (5, 1.0)]
-    out = cone_replay.replay_layout(cfg, layout, Forward(), cones)
-    # The rollout is fbcl validate's: the same outcomes from the same starts.
-    robot, spec = cone_replay.specs_from_config(cfg, layout)
-    starts = validation_starts(cfg.validation, layout, robot.radius, size=spec.size)
-    reference = evaluate_layout(cfg, layout, starts, Forward(), max_steps=validation_max_steps(cfg), seed=0)
-    assert out["collisions"] == int((reference.outcome == 2).sum()) > 10
-    assert out["episodes"] == 60 and sum(out["outcomes"].values()) == 60
-    assert sum(out["hit"].values()) == out["collisions"]
-    # seen_any against the world's own readings at the same poses (World._sense, the env's path).
-    world, poses, outcome, last = cone_replay.play_poses(cfg, layout, Forward(), robot, spec)
-    world.close()
-    collided = np.flatnonzero(outcome == 2)
-    for rays, aperture in cones:
-        row = out["cones"][f"{rays}:{aperture:g}"]
-        assert row["rays_per_step"] == 60 * 8 * rays
-        view = cone(robot, rays, aperture)
-        seen = 0
-        with World(view, spec, layout, 3) as probe:
-            for j in collided:
-                steps_before = range(max(0, last[j] - 3), last[j])
-                idx = np.arange(len(steps_before))
-                probe.x[idx], probe.y[idx], probe.heading[idx] = poses[list(steps_before), j].T
-                probe._sense(idx)
-                seen += bool((probe.sensors[idx] < REACH).any())
-        assert row["seen_any"] == seen
-        assert 0 < row["seen_hit"] <= row["seen_any"] <= out["collisions"]
-    # A cone with an odd number of rays holds the single ray, so it sees at least what that saw.
-    assert out["cones"]["3:0.77"]["seen_any"] >= out["cones"]["1:0"]["seen_any"]
-    # seen_spot: readings within `spot` of the touched point; any reading at all when spot is huge
-    # (the arena is 2 m across), none when it is 0 (no reading lies exactly on the contact point).
-    wide = cone_replay.replay_layout(cfg, layout, Forward(), cones, spot=10.0)
-    none = cone_replay.replay_layout(cfg, layout, Forward(), cones, spot=0.0)
-    for label, row in out["cones"].items():
-        assert wide["cones"][label]["seen_spot"] == row["seen_any"]
-        assert none["cones"][label]["seen_spot"] == 0
-        assert row["seen_spot"] <= row["seen_any"]
-    assert out["cones"]["3:0.77"]["seen_spot"] >= out["cones"]["1:0"]["seen_spot"]
-
-
-def test_cone_replay_main_prints_json_and_a_table(cone_replay, tmp_path, capsys):
-    from omegaconf import OmegaConf
-
-    from fbcl.agents.dqn import DQNAgent, observation_scale
-
-    cfg = load_config(["experiment=smoke"])
-    torch.manual_seed(0)
-    path = tmp_path / "agent.pt"
-    DQNAgent(OmegaConf.to_object(cfg.agent), 30, 6, observation_scale(2.83, 0.04, 8)).save(str(path))
-    args = [str(path), "--layouts", "v8", "--cones", "3:0.4", "validation.max_starts=8", "robot.sensor_rays=1"]
-    payload = cone_replay.main(args)  # rolled out with the single rays, as docs/results.md's table
-    printed = capsys.readouterr().out
-    assert json.loads(printed[: printed.rindex("}") + 1]) == payload
-    assert list(payload["layouts"]) == ["V8"] and payload["rollout_sensor"] == {"rays": 1, "aperture": 0.0}
-    assert list(payload["layouts"]["V8"]["cones"]) == ["1:0", "3:0.4"]  # the single rays always, first
-    header, _, *rows = printed.splitlines()[-4:]
-    assert "seen_hit" in header and [r.split()[:2] for r in rows] == [["V8", "1:0"], ["V8", "3:0.4"]]
-
-
-@pytest.mark.parametrize("text", ["3", "0:0", "3:-1", "3:3.2", "x:y"])
-def test_cone_replay_refuses_bad_cones(cone_replay, text):
-    import argparse
-
-    with pytest.raises(argparse.ArgumentTypeError, match="cone"):
-        cone_replay.parse_cone(text)
-
-
-def test_cone_replay_reads_one_ray_as_the_single_rays_whatever_the_aperture(cone_replay):
-    assert cone_replay.parse_cone("1:0.5") == cone_replay.BASELINE == (1, 0.0)

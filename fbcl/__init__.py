@@ -11,6 +11,6 @@ __version__ = "0.1.0"
 # Hydra 1.3 reports in every process that composes one (joblib and Ray workers import fbcl too)
 warnings.filterwarnings(
     "ignore",
-    message=r"\s*'hydra/launcher/(basic|joblib|ray)' is validated against ConfigStore schema",
+    message=r"\s*'hydra/launcher/(basic|joblib|ray|submitit_local)' is validated against ConfigStore schema",
     category=UserWarning,
 )

@@ -9,6 +9,7 @@ MLflow run starts; with ``-m``, every job of the sweep is checked before the fir
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import importlib
 import logging
@@ -88,7 +89,11 @@ def _run_hydra(command: str, module: ModuleType, verb: str | None, argv: list[st
     from fbcl.commands.parallel_sweep import parallel_tracking
 
     # a parallel launcher over a SQLite store: one local `mlflow server` writes for all the jobs
-    with parallel_tracking(argv) as job_argv:
+    with contextlib.ExitStack() as stack:
+        try:  # a store the launcher's jobs cannot share is refused here, before any job
+            job_argv = stack.enter_context(parallel_tracking(argv))
+        except ConfigError as exc:
+            refuse(exc, logged=False)
         sys.argv = [f"fbcl-{job}", *job_argv]
         app()
 

@@ -1,5 +1,6 @@
 # The whole pipeline mechanism on tiny budgets (the test suite runs it): APF, a fan-out of
-# "w/o curriculum" jobs, the curriculum, a stage that plays another stage's model, and a report.
+# "w/o curriculum" jobs, one job per job of that fan-out playing its model (foreach), the
+# curriculum, a stage that plays another stage's model, and a report.
 #   fbcl pipeline run pipelines/smoke.yaml
 name: smoke
 description: "Every pipeline mechanism on tiny budgets; not a result"
@@ -14,6 +15,10 @@ stages:
     command: train
     overrides: [curriculum=single, curriculum.max_rounds=1]
     sweep: {obstacles: [t1, t2]}
+  each:
+    command: validate
+    foreach: single
+    overrides: [policy=checkpoint, "policy.path=${job.outputs.model}"]
   proposed:
     command: train
     overrides: [curriculum.max_rounds=1]

@@ -121,7 +121,7 @@ def test_joblib_preset_is_ours(monkeypatch):
 def test_ray_preset_is_ours(monkeypatch):
     monkeypatch.delenv("RAY_ADDRESS", raising=False)
     init = _hydra(["hydra/launcher=ray"]).hydra.launcher.ray.init
-    assert init.address is None and init.num_cpus == 2 and init.include_dashboard is False
+    assert init.address == "local" and init.num_cpus == 2 and init.include_dashboard is False
     monkeypatch.setenv("RAY_ADDRESS", "auto")
     assert _hydra(["hydra/launcher=ray"]).hydra.launcher.ray.init.address == "auto"
     assert importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is not None  # in the test extra
@@ -161,26 +161,21 @@ def test_tracking_off_starts_nothing(tmp_path):
 
 
 @pytest.mark.skipif(not HAS_SUBMITIT, reason="hydra-submitit-launcher is not installed (pip install -e '.[submitit]')")
-def test_slurm_jobs_get_the_store_made_but_no_local_server(tmp_path, caplog):
-    """Slurm runs jobs on other nodes, which cannot reach 127.0.0.1: no server, but the store and
-    experiment exist before any job starts (so the jobs do not race creating the tables)."""
-    db = tmp_path / "m.db"
-    argv = ["-m", "seed=0,1", "hydra/launcher=submitit", f"logger.tracking_uri=sqlite:///{db}"]
-    with caplog.at_level(logging.WARNING, logger="fbcl.commands.parallel_sweep"):
-        with parallel_tracking(argv) as got:
-            assert got == argv
-    assert "cannot reach a local MLflow server" in caplog.text
-    assert MlflowClient(f"sqlite:///{db}").get_experiment_by_name("fbcl") is not None
+def test_slurm_jobs_get_no_local_server(tmp_path):
+    """Slurm runs jobs on other nodes, which cannot reach 127.0.0.1: they write to the server they are
+    given, and nothing is started here (a SQLite store is refused: tests/test_cluster.py)."""
+    argv = ["-m", "seed=0,1", "hydra/launcher=submitit", "logger.tracking_uri=http://mlflow.invalid:5000"]
+    with parallel_tracking(argv) as got:
+        assert got == argv
+    assert not (tmp_path / "outputs").exists()
 
 
-def test_ray_on_a_remote_cluster_gets_no_local_server(tmp_path, monkeypatch, caplog):
+def test_ray_on_a_cluster_gets_no_local_server(tmp_path, monkeypatch):
     monkeypatch.setenv("RAY_ADDRESS", "ray://head.invalid:10001")  # only read, never connected to
-    db = tmp_path / "m.db"
-    argv = ["-m", "seed=0,1", "hydra/launcher=ray", f"logger.tracking_uri=sqlite:///{db}"]
-    with caplog.at_level(logging.WARNING, logger="fbcl.commands.parallel_sweep"):
-        with parallel_tracking(argv) as got:
-            assert got == argv and not _server_pids(db)
-    assert "cannot reach a local MLflow server" in caplog.text
+    argv = ["-m", "seed=0,1", "hydra/launcher=ray_cluster", "logger.tracking_uri=http://mlflow.invalid:5000"]
+    with parallel_tracking(argv) as got:
+        assert got == argv
+    assert not (tmp_path / "outputs").exists()
 
 
 def test_a_server_that_does_not_answer_in_time_is_stopped(tmp_path):
@@ -342,7 +337,7 @@ def test_ray_sweep(fbcl_cli, tmp_path):
         "-m",
         "seed=0,1",
         "hydra/launcher=ray",
-        "hydra.launcher.ray.init.address=null",
+        "hydra.launcher.ray.init.address=local",
         "experiment=smoke",
         f"logger.tracking_uri=sqlite:///{tmp_path}/m.db",
         f"hydra.sweep.dir={tmp_path}/multirun",

@@ -249,12 +249,23 @@ def test_smoke_pipeline_runs_once_then_every_job_is_found_done(
     by_stage: dict[str, list] = {}
     for r in children:
         by_stage.setdefault(r.data.tags["fbcl.stage"], []).append(r)
-    assert {s: len(v) for s, v in by_stage.items()} == {"apf": 1, "single": 2, "proposed": 1, "replay": 1, "table": 1}
+    assert {s: len(v) for s, v in by_stage.items()} == {
+        "apf": 1,
+        "single": 2,
+        "each": 2,
+        "proposed": 1,
+        "replay": 1,
+        "table": 1,
+    }
     for r in children:
         assert r.info.status == "FINISHED"
         assert r.data.tags["fbcl.config_hash"] and r.data.tags["fbcl.code_version"]
     names = sorted(r.data.tags["mlflow.runName"] for r in by_stage["single"])
     assert names == ["single obstacles=t1", "single obstacles=t2"]
+    # each job of the foreach stage played the model of its own single job
+    singles = {r.data.tags["fbcl.job"]: r.info.run_id for r in by_stage["single"]}
+    played = {r.data.tags["fbcl.job"]: r.data.params["policy.path"] for r in by_stage["each"]}
+    assert played == {f"single[{job}]": f"runs:/{run_id}/model/final.pt" for job, run_id in singles.items()}
     # the replay stage played the proposed stage's model, by its MLflow URI
     proposed = by_stage["proposed"][0].info.run_id
     assert by_stage["replay"][0].data.params["policy.path"] == f"runs:/{proposed}/model/final.pt"
@@ -271,7 +282,7 @@ def test_smoke_pipeline_runs_once_then_every_job_is_found_done(
     out = capsys.readouterr().out
     assert again["run_id"] == first["run_id"]  # the same parent run
     assert all(j["status"] == "cached" for jobs in again["stages"].values() for j in jobs)
-    assert out.count("skipped, finished run") == 6 and "started" not in out
+    assert out.count("skipped, finished run") == 8 and "started" not in out
     assert len(_runs(store)) == len(runs)  # no job ran again
 
 
@@ -350,10 +361,14 @@ def _tiny() -> str:
 @pytest.mark.parametrize(
     "name, files",
     [
-        ("paper_table4", ["table4.md", "table4.csv", "table4.png"]),
-        ("p_success_sweep", ["sweep.md", "sweep.csv", "sweep_failures.csv"]),
-        ("robustness", ["robustness.md", "robustness.csv"]),
-        ("blind_arc", ["sweep.md", "sweep.csv", "sweep_failures.csv"]),
+        ("paper_table4", ["table4.md", "table4.csv", "table4.png", "table4_curves.png"]),
+        (
+            "p_success_sweep",
+            ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_curves.png", "sweep_failures.csv"],
+        ),
+        ("robustness", ["robustness.md", "robustness.csv", "robustness.png"]),
+        ("blind_arc", ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_failures.csv"]),
+        ("defaults_study", ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_curves.png"]),
     ],
 )
 def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, store: Path, name, files) -> None:
@@ -365,4 +380,4 @@ def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, 
     result = run(str(PIPELINES / f"{name}.yaml"), overrides)
     assert all(j["status"] == "ran" for jobs in result["stages"].values() for j in jobs)
     out = tmp_path / "outputs" / "pipelines" / name
-    assert sorted(p.name for p in out.iterdir() if p.is_file()) == sorted(files)
+    assert set(files) <= {p.name for p in out.iterdir() if p.is_file()}  # the report kind's files, at least

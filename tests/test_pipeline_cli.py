@@ -70,7 +70,7 @@ def test_killed_mid_way_and_run_again_redoes_no_finished_job(tmp_path: Path) -> 
     for config_hash, (run_id, resumes) in before.items():
         assert after[config_hash] == (run_id, resumes)  # finished before the kill: untouched
     assert again.stdout.count("skipped, finished run") >= len(before)
-    assert len(after) == 6  # every job of smoke.yaml, each run exactly once
+    assert len(after) == 8  # every job of smoke.yaml, each run exactly once
 
 
 @pytest.mark.slow

@@ -19,6 +19,7 @@ from fbcl.config.loader import load_config
 from fbcl.tracking import (
     TAG_CODE_VERSION,
     TAG_DESCRIPTION,
+    TAG_GIT_COMMIT,
     TAG_JOB,
     TAG_STAGE,
     Tracker,
@@ -36,7 +37,7 @@ from fbcl.training import train
 
 pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
-VERSION = re.compile(r"^(unknown|[0-9a-f]{40}(\+dirty\.[0-9a-f]{12})?)$")
+VERSION = re.compile(r"^sha256:[0-9a-f]{16}$")  # code_version(): a digest of fbcl/*.py and conf/*.yaml
 
 
 def cfg_in(tmp_path, *overrides: str):
@@ -59,7 +60,7 @@ def test_stage_job_and_code_version_tags(tmp_path):
     tags = run_of(tmp_path, staged.run_id).data.tags
     assert tags[TAG_STAGE] == "train_t1" and tags[TAG_JOB] == "obstacles=t1 seed=0"
     assert tags[TAG_CODE_VERSION] == code_version() and VERSION.match(code_version())
-    assert code_version().split("+")[0] == git_commit()
+    assert tags[TAG_GIT_COMMIT] == git_commit()
     plain_tags = run_of(tmp_path, plain.run_id).data.tags
     assert TAG_STAGE not in plain_tags and TAG_JOB not in plain_tags  # set only when given
     assert plain_tags[TAG_CODE_VERSION] == code_version()
@@ -112,35 +113,17 @@ def scratch_repo(tmp_path, monkeypatch):
     provenance.code_version.cache_clear()
 
 
-def test_code_version_says_commit_and_uncommitted_changes(scratch_repo):
-    repo, fresh = scratch_repo
-    clean = fresh()
-    assert re.fullmatch(r"[0-9a-f]{40}", clean)
-    (repo / "store.db").write_text("ignored")
-    assert fresh() == clean  # ignored files are not code
-    (repo / "a.py").write_text("x = 2\n")
-    edited = fresh()
-    assert edited.startswith(clean + "+dirty.") and VERSION.match(edited)
-    (repo / "b.py").write_text("y = 1\n")
-    untracked = fresh()
-    assert untracked != edited and untracked.startswith(clean + "+dirty.")
-    (repo / "b.py").write_text("y = 2\n")
-    assert fresh() != untracked  # an untracked file's contents count, not only its name
-    (repo / "b.py").write_text("y = 1\n")
-    assert fresh() == untracked  # the same tree, the same version
-    calls = []
-    real_run = subprocess.run
-    provenance.subprocess.run = lambda *a, **k: calls.append(a) or real_run(*a, **k)
-    try:
-        assert provenance.code_version() == untracked and not calls  # once per process
-    finally:
-        provenance.subprocess.run = real_run
+def test_git_commit_is_the_checkouts_head(scratch_repo):
+    repo, _ = scratch_repo
+    provenance.git_commit.cache_clear()
+    head = subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
+    assert provenance.git_commit() == head
 
 
-def test_code_version_outside_a_checkout(tmp_path, scratch_repo, monkeypatch):
-    _, fresh = scratch_repo
+def test_git_commit_outside_a_checkout(tmp_path, scratch_repo, monkeypatch):
     monkeypatch.setattr(provenance, "_REPO", tmp_path / "nowhere")
-    assert fresh() == "unknown"
+    provenance.git_commit.cache_clear()
+    assert provenance.git_commit() == "unknown"
 
 
 # -- names --------------------------------------------------------------------------------------

@@ -1,9 +1,15 @@
-"""Around a ``-m`` sweep of the console script: one local ``mlflow server`` for jobs that run in parallel.
+"""Around a ``-m`` sweep of the console script: the store its jobs may use, and one local ``mlflow
+server`` for jobs that run in parallel on this machine.
 
-The sweep's first job is composed as Hydra will compose it, for its launcher and its store; when
-the launcher runs jobs in parallel and the store is SQLite, :func:`parallel_tracking` runs
+The sweep's first job is composed as Hydra will compose it, for its launcher and its store. Before
+any job runs, :func:`parallel_tracking` refuses (ConfigError) a SQLite store for a launcher whose
+jobs run on other machines (fbcl.tracking.server.check_store_for_launcher) and Ray settings that
+``ray.init`` would refuse when it connects to a cluster (:func:`check_ray_init`). Then, when the
+launcher runs jobs in parallel on this machine and the store is SQLite, it runs
 fbcl.tracking.server's single writer over the store for the sweep and hands the jobs its URI on
-their command line (fbcl.tracking.server says why one writer).
+their command line (fbcl.tracking.server says why one writer); jobs on other machines get the
+store ``$MLFLOW_TRACKING_URI`` names on their command line instead, as their own environment is
+not this process's.
 
     with parallel_tracking(["-m", "seed=0,1", "hydra/launcher=joblib"]) as argv:
         ...  # argv ends with logger.tracking_uri=http://127.0.0.1:PORT
@@ -12,16 +18,25 @@ their command line (fbcl.tracking.server says why one writer).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import logging
-import socket
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
-from urllib.parse import urlparse
 
 from fbcl.commands.hydra_internals import basic_sweep, parse_args
-from fbcl.tracking.server import REMOTE_LAUNCHERS, launcher_name, needs_single_writer, serve_store
+from fbcl.errors import ConfigError
+from fbcl.tracking.server import (
+    check_store_for_launcher,
+    launcher_name,
+    needs_single_writer,
+    ray_address,
+    runs_elsewhere,
+    serve_store,
+)
 from fbcl.tracking.store import artifact_location, client_for, ensure_experiment, logger_config, resolve_tracking_uri
+
+__all__ = ["check_ray_init", "check_store_for_launcher", "parallel_tracking"]
 
 log = logging.getLogger(__name__)
 
@@ -33,18 +48,47 @@ _EXTRAS = {
     "submitit_slurm": "submitit",
     "submitit_local": "submitit",
 }
+# ray.init's arguments that make a Ray instance of its own, which it refuses when it connects to a cluster
+_RAY_INSTANCE_ONLY = ("num_cpus", "num_gpus", "resources", "labels", "object_store_memory")
 
 
 @dataclass
 class _Plan:
-    """A parallel sweep over a SQLite store: its launcher, the store, the experiment and its artifact
-    root, and whether the jobs may run on other machines (then no local server can serve them)."""
+    """Where a sweep's jobs write: the launcher (its ``hydra/launcher`` choice), the store, the
+    experiment and, for a SQLite store, its artifact root; whether the jobs may run on other
+    machines (then no local server can serve them), and whether the store must go on the jobs'
+    command line (it came from this process's ``$MLFLOW_TRACKING_URI``, which they may not have)."""
 
     launcher: str
     store_uri: str
-    artifacts: str
+    artifacts: str | None
     experiment: str
     remote: bool
+    pin: bool = False
+
+
+def check_ray_init(launcher_cfg: Mapping[str, Any], *, name: str | None = None) -> None:
+    """Refuse (ConfigError) a Ray launcher that connects to a cluster with settings of a Ray instance
+    of its own (``num_cpus``, ``object_store_memory``, ...): ``ray.init`` would refuse them only after
+    the sweep began. ``object_store_memory`` must be there as null: hydra-ray-launcher adds 75 MiB
+    where it is missing. ``launcher_cfg``: the composed ``hydra.launcher`` node; other launchers pass.
+    """
+    address = ray_address(launcher_cfg)
+    if address is None:
+        return
+    init = launcher_cfg.get("ray", {}).get("init", {}) or {}
+    given = [f"{key}={init[key]}" for key in _RAY_INSTANCE_ONLY if init.get(key) is not None]
+    if "object_store_memory" not in init:
+        given.append("object_store_memory missing (the plugin then sets 75 MiB)")
+    if given:
+        shown = name or "ray"
+        raise ConfigError(
+            f"hydra/launcher={shown}: ray.init connects to the Ray cluster at {address} (hydra.launcher.ray.init"
+            f".address, else $RAY_ADDRESS), which refuses hydra.launcher.ray.init.{', '.join(given)}: settings of "
+            f"a Ray instance of its own. For a cluster use hydra/launcher=ray_cluster (RAY_ADDRESS=HOST:6379); "
+            f"for an instance of its own on this machine unset RAY_ADDRESS or pass "
+            f"hydra.launcher.ray.init.address=local"
+        )
 
 
 def _first_job(overrides: Sequence[str]) -> list[str]:
@@ -72,18 +116,17 @@ def _tracking_override(overrides: Sequence[str]) -> tuple[int | None, bool]:
     return found
 
 
-def _ray_is_remote(launcher_cfg: Any) -> bool:
-    """Whether ``hydra.launcher.ray.init.address`` names a Ray cluster on another machine."""
-    address = launcher_cfg.get("ray", {}).get("init", {}).get("address")
-    if address in (None, "", "auto", "local"):
-        return False
-    text = str(address)
-    host = urlparse(text if "://" in text else f"ray://{text}").hostname or ""
-    return host not in ("127.0.0.1", "localhost", "::1", socket.gethostname(), socket.getfqdn())
+def _swept_values(overrides: Sequence[str], index: int) -> list[str]:
+    """The values of the sweep override at ``index`` (``logger.tracking_uri=a.db,b.db``)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    return [str(v) for v in OverridesParser.create().parse_overrides(list(overrides))[index].sweep_iterator()]
 
 
 def _plan(overrides: Sequence[str]) -> _Plan | None:
-    """The store a sweep's jobs would write to, when they need a single writer in front of it."""
+    """Where a sweep's jobs would write, when that needs something of the launching process (a
+    single writer in front of a SQLite store, the store on the jobs' command line); None when not.
+    Raises ConfigError for a store or Ray settings the launcher cannot use (see the module)."""
     import importlib.util
 
     from hydra import compose, initialize_config_dir
@@ -93,40 +136,63 @@ def _plan(overrides: Sequence[str]) -> _Plan | None:
 
     from fbcl.config.loader import conf_dir
     from fbcl.config.schema import register_configs
-    from fbcl.errors import ConfigError
 
     try:
-        if _tracking_override(overrides)[1]:
-            log.warning("logger.tracking_uri is swept: each job writes to its store directly, with no server")
-            return None
         register_configs()
         # the config the first job composes: its launcher and its logger, experiment presets included
         with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
             cfg = compose("config", overrides=_first_job(overrides), return_hydra_config=True)
         target = str(OmegaConf.select(cfg, "hydra.launcher._target_", default="") or "")
         name = launcher_name(target)
+        choice = str(OmegaConf.select(cfg, "hydra.runtime.choices.hydra/launcher", default=None) or name)
+        launcher_cfg = cfg.hydra.launcher  # read lazily: its other keys may name what a job sets
         settings = logger_config(cfg)
-        uri = resolve_tracking_uri(settings)
-        if not settings.enabled or not needs_single_writer(name, uri):
+        if not settings.enabled:
             return None
-        remote = name in REMOTE_LAUNCHERS or (name == "ray" and _ray_is_remote(cfg.hydra.launcher))
-        artifacts = artifact_location(uri, settings)
+        index, swept = _tracking_override(overrides)
+        if swept and index is not None:
+            stores = [
+                resolve_tracking_uri(dataclasses.replace(settings, tracking_uri=v))
+                for v in _swept_values(overrides, index)
+            ]
+        else:
+            stores = [resolve_tracking_uri(settings)]
+    except (HydraException, OmegaConfBaseException, ConfigError) as exc:
+        log.debug("sweep %s: nothing to set up (%s); the jobs report it when they run", list(overrides), exc)
+        return None
+    # refused here, before any job: what the launcher cannot use
+    check_ray_init(launcher_cfg, name=choice)
+    for store in stores:
+        check_store_for_launcher(store, launcher_cfg, name=choice)
+    if swept:
+        log.warning("logger.tracking_uri is swept: each job writes to its store directly, with no server")
+        return None
+    uri = stores[0]
+    if name != "basic":
+        try:
+            installed = importlib.util.find_spec(target.rsplit(".", 1)[0]) is not None
+        except ModuleNotFoundError:
+            installed = False
+        if not installed:
+            log.error(
+                "hydra/launcher=%s needs its Hydra plugin: pip install -e '.[%s]'",
+                choice,
+                _EXTRAS.get(name, "launchers"),
+            )
+            return None
+    if runs_elsewhere(launcher_cfg):
+        return _Plan(choice, uri, None, settings.experiment, remote=True, pin=not settings.tracking_uri)
+    if not needs_single_writer(name, uri):
+        return None
+    artifacts = artifact_location(uri, settings)
+    try:
         # created here, once: parallel jobs would race creating the tables (and the server must not)
         ensure_experiment(client_for(uri), settings.experiment, artifacts)
-    except (HydraException, OmegaConfBaseException, ConfigError) as exc:
+    except ConfigError as exc:  # a deleted experiment: each job refuses it
         log.debug("sweep %s: no server (%s); the jobs report it when they run", list(overrides), exc)
         return None
-    try:
-        installed = importlib.util.find_spec(target.rsplit(".", 1)[0]) is not None
-    except ModuleNotFoundError:
-        installed = False
-    if not installed:
-        log.error(
-            "hydra/launcher=%s needs its Hydra plugin: pip install -e '.[%s]'", name, _EXTRAS.get(name, "launchers")
-        )
-        return None
     assert artifacts is not None  # a SQLite store always has one
-    return _Plan(name, uri, artifacts, settings.experiment, remote)
+    return _Plan(choice, uri, artifacts, settings.experiment, remote=False)
 
 
 def _with_tracking_uri(argv: list[str], overrides: list[str], uri: str) -> list[str]:
@@ -153,18 +219,21 @@ def _with_tracking_uri(argv: list[str], overrides: list[str], uri: str) -> list[
 
 @contextlib.contextmanager
 def parallel_tracking(overrides: Sequence[str]) -> Iterator[list[str]]:
-    """Around a ``-m`` sweep: when its launcher runs jobs in parallel and the jobs would write to a
-    SQLite store, run fbcl.tracking.server's ``serve_store`` over that store for the sweep and yield
-    ``overrides`` with ``logger.tracking_uri=http://127.0.0.1:PORT`` (replacing one given); else
-    yield ``overrides`` unchanged and start nothing.
+    """Around a ``-m`` sweep: check the store and the launcher, then, when the launcher runs jobs in
+    parallel on this machine and they would write to a SQLite store, run fbcl.tracking.server's
+    ``serve_store`` over that store for the sweep and yield ``overrides`` with
+    ``logger.tracking_uri=http://127.0.0.1:PORT`` (replacing one given); else yield ``overrides``
+    unchanged (but see below) and start nothing.
 
     ``overrides`` is the command line after the command (``["-m", "seed=0,1", "hydra/launcher=joblib"]``;
     flags are allowed). The launcher and the store are those the sweep's first job composes:
     ``hydra/launcher=`` (default basic) and ``logger.tracking_uri=``, else ``$MLFLOW_TRACKING_URI``,
     else ``sqlite:///<cwd>/outputs/mlflow.db``. Launchers whose jobs may run on other machines
-    (submitit's Slurm, Ray on a remote cluster) cannot reach a server on 127.0.0.1: for them the
-    store and experiment are only created up front (so the jobs do not race creating them) and a
-    warning says to use a shared server.
+    (submitit's Slurm, Ray connected to a cluster: fbcl.tracking.server.runs_elsewhere) are refused
+    a SQLite store with a ConfigError before any job runs; a server store they get from
+    ``$MLFLOW_TRACKING_URI`` is put on their command line as ``logger.tracking_uri=``, since a job
+    on another node reads its own environment. Ray settings ``ray.init`` would refuse when it
+    connects to a cluster are refused too (:func:`check_ray_init`).
     """
     argv = list(overrides)
     args = parse_args(argv)
@@ -174,15 +243,13 @@ def parallel_tracking(overrides: Sequence[str]) -> Iterator[list[str]]:
         yield argv
         return
     if plan.remote:
-        log.warning(
-            "hydra/launcher=%s may run jobs on other machines, which cannot reach a local MLflow server: "
-            "they write to %s directly (SQLite over a network file system may lose writes); on a "
-            "cluster, run a shared server and pass logger.tracking_uri=http://HOST:PORT",
-            plan.launcher,
-            plan.store_uri,
-        )
-        yield argv
+        if plan.pin:
+            log.info("hydra/launcher=%s: the jobs write to %s (logger.tracking_uri)", plan.launcher, plan.store_uri)
+            yield _with_tracking_uri(argv, words, plan.store_uri)
+        else:
+            yield argv
         return
+    assert plan.artifacts is not None  # a local server's store is SQLite
     with serve_store(plan.store_uri, plan.artifacts, plan.experiment) as url:
         if url is None:
             yield argv

@@ -51,14 +51,14 @@ def reads(cfg: DictConfig, verb: str | None = None) -> Reads:
     why: dict[str, Why] = {
         section: f"{{job}} reads finished MLflow runs (report.runs) and never reads {section}; it was "
         f"fixed when those runs ran (set it on their fbcl train / fbcl validate command)"
-        for section in _NOT_READ
+        for section in (*_NOT_READ, "test", "suite")
     }
     why["resume"] = "{job} makes a new report each time and never resumes a run; drop resume"
     node = cfg.get("report")
     kind = str(node.kind) if node is not None else None
     if kind not in KIND_FIELDS:  # no kind or an unknown one: the config check names it
         return Reads(frozenset({"report"}), why)
-    keys = {"report.kind", "report.runs", "report.out_dir", "report.layouts"}
+    keys = {"report.kind", "report.runs", "report.out_dir", "report.layouts", "report.compare", "report.failed"}
     keys |= {f"report.{name}" for name in KIND_FIELDS[kind]}
     for name in {n for fields in KIND_FIELDS.values() for n in fields}:
         if f"report.{name}" not in keys:

@@ -182,7 +182,9 @@ def learning_curves_figure(
         return None
     ncols = min(3, len(shown))
     nrows = math.ceil(len(shown) / ncols)
-    fig = new_figure((4.2 * ncols, 2.6 * nrows + 0.7), layout="constrained")
+    from matplotlib.ticker import MaxNLocator
+
+    fig = new_figure((max(7.0, 4.2 * ncols), 2.6 * nrows + 0.9), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     handles: dict[str, Any] = {}
     for i, name in enumerate(shown):
@@ -209,12 +211,17 @@ def learning_curves_figure(
             handles.setdefault(label, line)
         ax.set_title(name, fontsize=9)
         ax.set_ylim(0, 105)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # rounds are whole numbers
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=7)
         if i % ncols == 0:
             ax.set_ylabel("success (%)", fontsize=8)
         if i // ncols == nrows - 1:
             ax.set_xlabel("curriculum round", fontsize=8)
+    every = sorted({int(rnd) for _, runs in series for h in runs for points in h.values() for rnd, _ in points})
+    if every and every[-1] - every[0] < 6:  # a few rounds: one tick each, not fractions of a round
+        axes[0][0].set_xticks(list(range(every[0], every[-1] + 1)))
+        axes[0][0].set_xlim(every[0] - 0.5, every[-1] + 0.5)
     for j in range(len(shown), nrows * ncols):
         axes[j // ncols][j % ncols].set_visible(False)
     _legend_below(fig, list(handles.values()), list(handles))

@@ -35,7 +35,8 @@ sweep.json::
                  "test": {"V1_FRESH": {"mean": 0.9, "ci": [0.85, 0.95]}, ...}, ...}, ...],
      "failed": [RUN_ID, ...], "missing": [GROUP, ...], ...}
 
-Success rates there are fractions (0..1), as the metrics; the tables show %.
+Success rates in "layouts", "layout_mean", "test" and "test_mean" are fractions (0..1), as the
+metrics; "table" and "values" repeat the first table's numbers in its units (success in %).
 """
 
 from __future__ import annotations
@@ -207,8 +208,11 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
                 "layout_mean": success[MEAN].to_json(100.0),
                 "test": {e: tests[e].to_json(100.0) for e in entries if tests[e].mean is not None},
                 "test_mean": tests[TEST_MEAN].to_json(100.0) if entries and tests[TEST_MEAN].mean is not None else None,
-                "mean": {q: spread[q].mean for q in quantities},
-                "std": {q: spread[q].std for q in quantities},
+                # the first table's numbers, in its units (success in %): the mean ± std row, each run's row
+                "table": {
+                    "mean": {q: spread[q].mean for q in quantities},
+                    "std": {q: spread[q].std for q in quantities},
+                },
                 "values": [{"run_id": r.run_id, **v} for r, v in zip(runs, per_run)],
             }
         )
@@ -297,7 +301,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         )
     }
     curves = learning_curves_figure(
-        "Validation success per curriculum round (mean over seeds, band: lowest to highest seed)",
+        "Validation success per curriculum round\n(the mean over seeds; band: the lowest to the highest seed)",
         layouts,
         [(g.label, [r.history for r in g.runs]) for g in groups],  # every group: the colours of sweep.png
     )

@@ -178,13 +178,16 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         "Runs per column:",
         "",
     ]
+    compared = {
+        e.name(): f"report.compare[{i}]: pipeline `{e.pipeline}`, stage `{e.stage}`" for i, e in enumerate(rc.compare)
+    }
     for column in columns:
         runs = by_column[column.label]
         picked = f", {column.param}={column.value}" if column.param else ""
         ids = ", ".join(f"`{short_id(r.run_id)}`" for r in runs) or (MISSING if column.label in missing else "none")
         lost = failed_by_column[column.label]
         also = f"; failed: {', '.join(f'`{short_id(f.run_id)}`' for f in lost)}" if lost else ""
-        origin = runs[0].key if runs and runs[0].source else f"stage `{column.stage}`{picked}"
+        origin = compared.get(column.label, f"stage `{column.stage}`{picked}")
         md.append(f"- {column.label} ({origin}): {ids}{also}")
     md += failed_lines(failed)
     md += [
@@ -260,7 +263,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
     # the train columns only: a validate run (the APF) plays once and has no rounds
     trained = [(c.label, [r.history for r in by_column[c.label] if r.command == "train"]) for c in columns]
     curves = learning_curves_figure(
-        "Validation success per curriculum round (mean over seeds, band: lowest to highest seed)",
+        "Validation success per curriculum round\n(the mean over seeds; band: the lowest to the highest seed)",
         layouts,
         trained,
     )

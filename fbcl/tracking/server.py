@@ -9,9 +9,10 @@ and nothing was lost in the same test, but every job still holds the file for ea
 the store the jobs would use, for the jobs to write through. Artifacts never pass through it: the
 experiment's artifact root is a local folder (``outputs/mlartifacts``) that every job writes to
 directly, as without a server. This module owns the server, which launchers need one
-(:func:`needs_single_writer`) and how a job tells that it writes through one (:func:`served_store`);
-the console script decides for a ``-m`` sweep (fbcl.commands.parallel_sweep), the pipeline runner
-for its stages.
+(:func:`needs_single_writer`), which launchers run jobs on other machines and the store they
+cannot use (:func:`runs_elsewhere`, :func:`check_store_for_launcher`), and how a job tells that it
+writes through one (:func:`served_store`); the console script decides for a ``-m`` sweep
+(fbcl.commands.parallel_sweep), the pipeline runner for its stages.
 
     with serve_store("sqlite:////data/mlflow.db", "/data/mlartifacts", "fbcl") as url:
         ...  # jobs started here write through url (http://127.0.0.1:PORT)
@@ -33,10 +34,12 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
+from typing import Any
 from urllib.parse import urlparse
 
+from fbcl.errors import ConfigError
 from fbcl.tracking.store import (
     client_for,
     ensure_experiment,
@@ -62,8 +65,12 @@ _TARGET_NAMES = {
     "LocalLauncher": "submitit_local",
 }
 SEQUENTIAL_LAUNCHERS = frozenset({"basic"})  # every other launcher is taken to run jobs in parallel
-# Their jobs may run on other machines, which cannot reach a server on this machine's 127.0.0.1.
-REMOTE_LAUNCHERS = frozenset({"submitit", "submitit_slurm", "ray_aws"})
+# Their jobs may run on other machines, which cannot reach a server on this machine's 127.0.0.1
+# (fbcl's presets submitit and ray_cluster, the plugins' submitit_slurm and ray_aws). The `ray`
+# launcher is among them when it connects to a cluster (runs_elsewhere).
+REMOTE_LAUNCHERS = frozenset({"submitit", "submitit_slurm", "ray_aws", "ray_cluster"})
+ENV_RAY_ADDRESS = "RAY_ADDRESS"  # what ray.init connects to when its address is null or "auto"
+_LOOPBACK = frozenset({"127.0.0.1", "localhost", "::1"})
 
 
 def launcher_name(launcher: str | None) -> str:
@@ -108,6 +115,102 @@ def needs_single_writer(launcher: str, tracking_uri: str) -> bool:
     """Whether jobs of ``launcher`` (a name such as ``joblib`` or a ``_target_``) writing to
     ``tracking_uri`` need one process in front of the store: they run in parallel and it is SQLite."""
     return launcher_name(launcher) not in SEQUENTIAL_LAUNCHERS and is_sqlite(tracking_uri)
+
+
+# -- launchers whose jobs run on other machines ------------------------------------------------
+
+
+def _node(cfg: Any, *keys: str) -> Any:
+    """``cfg[keys[0]][keys[1]]...`` of a mapping or DictConfig, None where a key is missing."""
+    for key in keys:
+        cfg = cfg.get(key) if hasattr(cfg, "get") else None
+    return cfg
+
+
+def _name_of(launcher_cfg: Mapping[str, Any] | str | None) -> str:
+    if launcher_cfg is None or isinstance(launcher_cfg, str):
+        return launcher_name(launcher_cfg)
+    return launcher_name(str(_node(launcher_cfg, "_target_") or ""))
+
+
+def ray_address(launcher_cfg: Mapping[str, Any] | str | None) -> str | None:
+    """The Ray cluster a Ray launcher's ``ray.init`` connects to, or None when it starts an instance
+    of its own. ``launcher_cfg`` is the composed ``hydra.launcher`` node (its ``ray.init.address``)
+    or a launcher's name (fbcl's presets: ``ray`` reads ``$RAY_ADDRESS``, ``ray_cluster`` connects).
+
+    As ray.init reads it: ``local`` starts an instance of its own; null (or "") takes ``$RAY_ADDRESS``
+    when set; ``auto`` takes ``$RAY_ADDRESS``, else the cluster `ray start` began on this machine;
+    anything else (``HOST:6379``, ``ray://HOST:10001``) is a cluster's address.
+    """
+    name = _name_of(launcher_cfg)
+    if name not in ("ray", "ray_cluster"):
+        return None
+    if launcher_cfg is None or isinstance(launcher_cfg, str):
+        address = "auto" if name == "ray_cluster" else None  # what the presets of those names say
+    else:
+        address = _node(launcher_cfg, "ray", "init", "address")
+    text = "" if address is None else str(address).strip()
+    if text not in ("", "auto"):
+        return None if text == "local" else text
+    env = os.environ.get(ENV_RAY_ADDRESS) or None
+    if env is not None:  # ray.init takes it over a null or "auto" address
+        return None if env == "local" else env
+    return "auto" if text == "auto" else None
+
+
+def runs_elsewhere(launcher_cfg: Mapping[str, Any] | str | None) -> bool:
+    """Whether the jobs of this launcher may run on other machines: Slurm (submitit's
+    ``SlurmLauncher``: fbcl's ``submitit`` preset, the plugin's ``submitit_slurm``), Ray on AWS, and
+    Ray connected to a cluster (:func:`ray_address`; a cluster begun on this machine may still have
+    nodes on others). Not basic, joblib, submitit's local executor, or a Ray instance of its own.
+
+    ``launcher_cfg``: the composed ``hydra.launcher`` node (a mapping with ``_target_``), or a launcher
+    name (``ray``, ``hydra/launcher=submitit``) or ``_target_`` class path, read as fbcl's preset of
+    that name would be; None is the basic launcher.
+    """
+    name = _name_of(launcher_cfg)
+    if name in ("ray", "ray_cluster"):
+        return ray_address(launcher_cfg) is not None
+    return name in REMOTE_LAUNCHERS
+
+
+def check_store_for_launcher(
+    tracking_uri: str, launcher_cfg: Mapping[str, Any] | str | None, *, name: str | None = None
+) -> None:
+    """Refuse (ConfigError) a SQLite store for jobs that may run on other machines (:func:`runs_elsewhere`):
+    it is one file on this machine, a server on this machine's 127.0.0.1 is out of their reach, and
+    SQLite over a network file system loses writes. Any store is fine for jobs of this machine.
+
+    ``tracking_uri``: the store the jobs would write to, as fbcl.tracking.store.resolve_tracking_uri
+    gives it (``logger.tracking_uri``, else ``$MLFLOW_TRACKING_URI``, else the default SQLite file).
+    ``launcher_cfg``: as for :func:`runs_elsewhere`. ``name``: the launcher as the error shows it
+    (the ``hydra/launcher`` choice), else the one ``launcher_cfg`` gives. A server on 127.0.0.1 only
+    draws a warning: it serves a cluster whose nodes are all this machine.
+    """
+    if not runs_elsewhere(launcher_cfg):
+        return
+    shown = name or _name_of(launcher_cfg)
+    address = ray_address(launcher_cfg)
+    where = f"the Ray cluster at {address}" if address is not None else "other machines"
+    if is_sqlite(tracking_uri):
+        raise ConfigError(
+            f"hydra/launcher={shown} runs jobs on {where}, which cannot share the SQLite store "
+            f"{tracking_uri} (logger.tracking_uri, else $MLFLOW_TRACKING_URI, else outputs/mlflow.db): it is "
+            f"a file on this machine, a local MLflow server on 127.0.0.1 is out of their reach, and SQLite "
+            f"on a network file system loses writes. Run one MLflow server over PostgreSQL that every node "
+            f"reaches (mlflow server --backend-store-uri postgresql+psycopg://USER:PASSWORD@DBHOST:5432/mlflow "
+            f"--artifacts-destination /shared/mlartifacts --host 0.0.0.0 --port 5000) and give the sweep "
+            f"logger.tracking_uri=http://SERVER:5000 (or MLFLOW_TRACKING_URI); docs/pipelines.md, "
+            f"'On a cluster'"
+        )
+    host = urlparse(tracking_uri).hostname
+    if host in _LOOPBACK:
+        log.warning(
+            "hydra/launcher=%s runs jobs on %s, which reach %s only where they run on this machine",
+            shown,
+            where,
+            tracking_uri,
+        )
 
 
 # -- the server ---------------------------------------------------------------------------------

@@ -1,11 +1,16 @@
 # Slurm: hydra-submitit-launcher's `submitit_slurm` launcher submits each job of a -m sweep as a
-# Slurm job (a job array) and waits for them all. Install it with `pip install -e ".[submitit]"`
+# Slurm job (one job array) and waits for them all. Install it with `pip install -e ".[submitit]"`
 # (or ".[launchers]"); run from a machine where `sbatch` works (a cluster's login node):
-#   fbcl train -m seed=0,1,2 hydra/launcher=submitit hydra.launcher.partition=gpu
-# Jobs run on other nodes, which cannot reach a server on 127.0.0.1, so no local MLflow server is
-# started for them (the CLI only creates the store and experiment first). For many jobs, run one
-# MLflow server the nodes can reach and pass logger.tracking_uri=http://HOST:PORT; a SQLite file on
-# a network file system locks badly.
+#   MLFLOW_TRACKING_URI=http://SERVER:5000 fbcl train -m seed=0,1,2 hydra/launcher=submitit hydra.launcher.partition=cpu
+# The launching process stays until every job has ended: it blocks on the jobs' results, checking
+# each job's result file in submitit_folder every second and asking Slurm (sacct) now and then;
+# run it in tmux/screen or a job of its own. Killed, it leaves the Slurm jobs running.
+# The jobs run on other nodes: their store must be one MLflow server every node reaches (over
+# PostgreSQL); a SQLite store (the default outputs/mlflow.db included) is refused before any job
+# (docs/pipelines.md, "On a cluster"). A $MLFLOW_TRACKING_URI of the launching shell is passed to the
+# jobs as logger.tracking_uri. hydra.sweep.dir (and submitit_folder in it) must be on a file system
+# every node shares: the jobs' pickles, results, logs and the sweep's lock are there.
+# hydra/launcher=submitit_local runs the same jobs through submitit on this machine, without Slurm.
 # Every key of the plugin's schema is still settable: hydra.launcher.KEY=VALUE (see its config.py).
 defaults:
   - submitit_slurm   # the plugin's own config (schema and defaults); the values below change it

@@ -115,3 +115,21 @@ def smoke_cfg(tmp_path: Path, *extra: str):
     return load_config(
         ["experiment=smoke", "torch_threads=1", f"logger.tracking_uri=sqlite:///{tmp_path}/mlflow.db", *extra]
     )
+
+
+def write_pipeline(tmp_path: Path, text: str, name: str = "p.yaml") -> Path:
+    """A pipeline file in ``tmp_path`` from an indented YAML string."""
+    import textwrap
+
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+@pytest.fixture
+def store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A fresh working directory and SQLite store for a pipeline run."""
+    monkeypatch.chdir(tmp_path)
+    db = tmp_path / "mlflow.db"
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
+    return db

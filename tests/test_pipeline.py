@@ -3,22 +3,16 @@ into a real MLflow SQLite store (finished jobs skipped, outputs passed on, the p
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
 
 import pytest
+from conftest import write_pipeline as write
 
 from fbcl.pipeline import PipelineError, load_pipeline
 from fbcl.pipeline.spec import job_label, override_value
 
 REPO = Path(__file__).resolve().parents[1]
 PIPELINES = REPO / "pipelines"
-
-
-def write(tmp_path: Path, text: str, name: str = "p.yaml") -> Path:
-    path = tmp_path / name
-    path.write_text(textwrap.dedent(text))
-    return path
 
 
 MINIMAL = """
@@ -141,15 +135,6 @@ def test_a_missing_file_and_a_bad_override(tmp_path: Path) -> None:
 
 
 # -- the plan: every job composed and checked before any runs ------------------------------------
-
-
-@pytest.fixture
-def store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """A fresh working directory and SQLite store for a pipeline run."""
-    monkeypatch.chdir(tmp_path)
-    db = tmp_path / "mlflow.db"
-    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
-    return db
 
 
 @pytest.mark.parametrize(

@@ -3,20 +3,13 @@ outputs (``${job.outputs.model}``) and sweep values (``${job.seed}``); checked b
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
 
 import pytest
+from conftest import write_pipeline as write
 
 from fbcl.pipeline import PipelineError, load_pipeline
 from fbcl.pipeline.spec import job_count, job_keys
-
-
-def write(tmp_path: Path, text: str) -> Path:
-    path = tmp_path / "p.yaml"
-    path.write_text(textwrap.dedent(text))
-    return path
-
 
 TRAIN_TEST = """
 name: demo
@@ -103,14 +96,6 @@ def test_the_files_variables_resolve_around_the_job_interpolations(tmp_path: Pat
         )
     )
     assert "policy.path=/models/${job.outputs.run_id}/s${job.seed}.pt" in spec.stages["v"].overrides
-
-
-@pytest.fixture
-def store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    monkeypatch.chdir(tmp_path)
-    db = tmp_path / "mlflow.db"
-    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
-    return db
 
 
 def test_the_plan_names_each_foreach_job_after_its_upstream_job(tmp_path: Path, store: Path) -> None:

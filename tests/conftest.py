@@ -133,3 +133,71 @@ def store(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     db = tmp_path / "mlflow.db"
     monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{db}")
     return db
+
+
+# -- parallel writers through one MLflow server (tests/test_parallel.py, tests/test_cluster.py) ---
+
+WRITER_RUNS, WRITER_STEPS, WRITER_KEYS, WRITER_EXTRA_PARAMS = 3, 25, 5, 20
+
+
+def _writer(url: str, experiment: str, worker: int, barrier, results) -> None:
+    """One of the parallel processes: WRITER_RUNS runs through fbcl's Tracker, each with its config's
+    params, WRITER_EXTRA_PARAMS more, and WRITER_KEYS metrics at WRITER_STEPS steps (one batch per step)."""
+    try:
+        from fbcl.config.loader import load_config
+        from fbcl.tracking import Tracker
+
+        cfg = load_config([f"logger.tracking_uri={url}", f"logger.experiment={experiment}", f"seed={worker}"])
+        barrier.wait(timeout=120)  # all four write at once, not one after another as they finish importing
+        made = []
+        for r in range(WRITER_RUNS):
+            with Tracker(cfg, "train", run_name=f"w{worker} r{r}") as tracker:
+                tracker.log_params({f"extra.w{worker}.p{i}": i for i in range(WRITER_EXTRA_PARAMS)})
+                for step in range(WRITER_STEPS):
+                    tracker.log_metrics({f"m/{k}": worker * 1000 + step * k for k in range(WRITER_KEYS)}, step=step)
+            made.append((tracker.run_id, len(tracker.params) + WRITER_EXTRA_PARAMS))
+        results.put((worker, made, None))
+    except BaseException as exc:  # the parent reports it
+        results.put((worker, [], f"{type(exc).__name__}: {exc}"))
+
+
+def run_four_writers(url: str, experiment: str, timeout: float) -> list:
+    """Four spawned processes writing through ``url`` at once; what each made (or its error)."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    barrier, results = ctx.Barrier(4), ctx.Queue()
+    procs = [ctx.Process(target=_writer, args=(url, experiment, w, barrier, results)) for w in range(4)]
+    for p in procs:
+        p.start()
+    try:
+        return [results.get(timeout=timeout) for _ in procs]
+    finally:
+        for p in procs:
+            p.join(timeout=30)
+            if p.is_alive():
+                p.terminate()
+
+
+def check_four_writers(store_uri: str, experiment: str, got: list) -> dict:
+    """Nothing the writers made is lost in ``store_uri``: every run FINISHED with every param and
+    every metric step. Returns the runs by id."""
+    from mlflow import MlflowClient
+
+    assert [err for _, _, err in got if err] == []
+    client = MlflowClient(store_uri)
+    exp = client.get_experiment_by_name(experiment)
+    runs = {r.info.run_id: r for r in client.search_runs([exp.experiment_id], max_results=1000)}
+    expected = {run_id: n_params for _, made, _ in got for run_id, n_params in made}
+    assert len(expected) == 4 * WRITER_RUNS and set(runs) == set(expected)
+    for run_id, n_params in expected.items():
+        run = runs[run_id]
+        assert run.info.status == "FINISHED"
+        assert len(run.data.params) == n_params
+        worker = int(run.data.params["seed"])
+        for k in range(WRITER_KEYS):
+            history = client.get_metric_history(run_id, f"m/{k}")
+            assert sorted((m.step, m.value) for m in history) == [
+                (s, worker * 1000 + s * k) for s in range(WRITER_STEPS)
+            ]
+    return runs

@@ -12,7 +12,6 @@ from __future__ import annotations
 import glob
 import json
 import logging
-import multiprocessing
 import os
 import pwd
 import re
@@ -29,7 +28,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from conftest import FBCL
+from conftest import FBCL, check_four_writers, run_four_writers
 from hydra import compose, initialize_config_dir
 from mlflow import MlflowClient
 
@@ -514,60 +513,12 @@ def shared_server(postgres, tmp_path) -> Iterator[str]:
             proc.wait(timeout=20)
 
 
-RUNS, STEPS, KEYS, EXTRA_PARAMS = 3, 25, 5, 20
-
-
-def _writer(url: str, experiment: str, worker: int, barrier, results) -> None:
-    """One of the parallel processes: RUNS fbcl runs through the server (Tracker: the config's params,
-    tags and its resolved config as an artifact), each with EXTRA_PARAMS more params and KEYS metrics
-    at STEPS steps (one batch per step)."""
-    try:
-        from fbcl.config.loader import load_config
-        from fbcl.tracking import Tracker
-
-        cfg = load_config([f"logger.tracking_uri={url}", f"logger.experiment={experiment}", f"seed={worker}"])
-        barrier.wait(timeout=120)  # all four write at once (the experiment's creation included)
-        made = []
-        for r in range(RUNS):
-            with Tracker(cfg, "train", run_name=f"w{worker} r{r}") as tracker:
-                tracker.log_params({f"extra.w{worker}.p{i}": i for i in range(EXTRA_PARAMS)})
-                for step in range(STEPS):
-                    tracker.log_metrics({f"m/{k}": worker * 1000 + step * k for k in range(KEYS)}, step=step)
-            made.append((tracker.run_id, len(tracker.params) + EXTRA_PARAMS))
-        results.put((worker, made, None))
-    except BaseException as exc:  # the parent reports it
-        results.put((worker, [], f"{type(exc).__name__}: {exc}"))
-
-
 @pytest.mark.slow
 def test_four_writers_through_one_server_over_postgresql(postgres, shared_server, tmp_path):
     started = time.monotonic()
-    ctx = multiprocessing.get_context("spawn")
-    barrier, results = ctx.Barrier(4), ctx.Queue()
-    procs = [ctx.Process(target=_writer, args=(shared_server, "pg", w, barrier, results)) for w in range(4)]
-    for p in procs:
-        p.start()
-    try:
-        got = [results.get(timeout=300) for _ in procs]
-    finally:
-        for p in procs:
-            p.join(timeout=30)
-            if p.is_alive():
-                p.terminate()
-    assert [err for _, _, err in got if err] == []
-    client = MlflowClient(postgres)  # the database itself
-    exp = client.get_experiment_by_name("pg")
-    runs = {r.info.run_id: r for r in client.search_runs([exp.experiment_id], max_results=1000)}
-    expected = {run_id: n_params for _, made, _ in got for run_id, n_params in made}
-    assert len(expected) == 4 * RUNS and set(runs) == set(expected)
-    for run_id, n_params in expected.items():
-        run = runs[run_id]
-        assert run.info.status == "FINISHED"
-        assert len(run.data.params) == n_params
-        worker = int(run.data.params["seed"])
-        for k in range(KEYS):
-            history = client.get_metric_history(run_id, f"m/{k}")
-            assert sorted((m.step, m.value) for m in history) == [(s, worker * 1000 + s * k) for s in range(STEPS)]
+    got = run_four_writers(shared_server, "pg", timeout=300)
+    runs = check_four_writers(postgres, "pg", got)  # the database itself
+    for run_id, run in runs.items():
         # the artifacts went through the server into its one folder
         assert run.info.artifact_uri.startswith("mlflow-artifacts:")
         assert list((tmp_path / "mlartifacts").glob(f"*/{run_id}/artifacts/config/resolved.yaml"))

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import importlib.util
 import logging
-import multiprocessing
 import os
 import re
 import socket
@@ -14,6 +13,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from conftest import check_four_writers, run_four_writers
 from hydra import compose, initialize_config_dir
 from mlflow import MlflowClient
 
@@ -231,60 +231,13 @@ def test_the_server_stops_when_the_body_is_interrupted(tmp_path):
 
 # -- four writers through one server ------------------------------------------------------------
 
-RUNS, STEPS, KEYS, EXTRA_PARAMS = 3, 25, 5, 20
-
-
-def _writer(url: str, experiment: str, worker: int, barrier, results) -> None:
-    """One of the parallel processes: RUNS runs through fbcl's Tracker, each with its config's params,
-    EXTRA_PARAMS more, and KEYS metrics at STEPS steps (one batch per step)."""
-    try:
-        from fbcl.config.loader import load_config
-        from fbcl.tracking import Tracker
-
-        cfg = load_config([f"logger.tracking_uri={url}", f"logger.experiment={experiment}", f"seed={worker}"])
-        barrier.wait(timeout=120)  # all four write at once, not one after another as they finish importing
-        made = []
-        for r in range(RUNS):
-            with Tracker(cfg, "train", run_name=f"w{worker} r{r}") as tracker:
-                tracker.log_params({f"extra.w{worker}.p{i}": i for i in range(EXTRA_PARAMS)})
-                for step in range(STEPS):
-                    tracker.log_metrics({f"m/{k}": worker * 1000 + step * k for k in range(KEYS)}, step=step)
-            made.append((tracker.run_id, len(tracker.params) + EXTRA_PARAMS))
-        results.put((worker, made, None))
-    except BaseException as exc:  # the parent reports it
-        results.put((worker, [], f"{type(exc).__name__}: {exc}"))
-
 
 @pytest.mark.slow
 def test_four_parallel_writers_lose_nothing(tmp_path):
     db = tmp_path / "m.db"
-    ctx = multiprocessing.get_context("spawn")
     with local_server(f"sqlite:///{db}", tmp_path / "mlartifacts", experiments=["four"]) as url:
-        barrier, results = ctx.Barrier(4), ctx.Queue()
-        procs = [ctx.Process(target=_writer, args=(url, "four", w, barrier, results)) for w in range(4)]
-        for p in procs:
-            p.start()
-        try:
-            got = [results.get(timeout=400) for _ in procs]
-        finally:
-            for p in procs:
-                p.join(timeout=30)
-                if p.is_alive():
-                    p.terminate()
-    assert [err for _, _, err in got if err] == []
-    client = MlflowClient(f"sqlite:///{db}")  # the file itself, with the server gone
-    exp = client.get_experiment_by_name("four")
-    runs = {r.info.run_id: r for r in client.search_runs([exp.experiment_id], max_results=1000)}
-    expected = {run_id: n_params for _, made, _ in got for run_id, n_params in made}
-    assert len(expected) == 4 * RUNS and set(runs) == set(expected)
-    for run_id, n_params in expected.items():
-        run = runs[run_id]
-        assert run.info.status == "FINISHED"
-        assert len(run.data.params) == n_params
-        worker = int(run.data.params["seed"])
-        for k in range(KEYS):
-            history = client.get_metric_history(run_id, f"m/{k}")
-            assert sorted((m.step, m.value) for m in history) == [(s, worker * 1000 + s * k) for s in range(STEPS)]
+        got = run_four_writers(url, "four", timeout=400)
+    check_four_writers(f"sqlite:///{db}", "four", got)  # the file itself, with the server gone
 
 
 # -- real sweeps --------------------------------------------------------------------------------

@@ -246,10 +246,10 @@ def read_runs(
     return records
 
 
-def _read_run(client: MlflowClient, uri: str, source: RunSource, run_id: str, allowed: Sequence[str]) -> RunRecord:
+def fetch_run(client: MlflowClient, uri: str, run_id: str, where: str) -> Any:
+    """Run ``run_id`` of the store, refused (naming ``where``) when the store lacks it or it is deleted."""
     from mlflow.exceptions import MlflowException
 
-    where = f"{source.key}: run {run_id!r}"
     try:
         run = client.get_run(run_id)
     except MlflowException as exc:
@@ -257,6 +257,12 @@ def _read_run(client: MlflowClient, uri: str, source: RunSource, run_id: str, al
         raise ConfigError(f"{where} is not in the MLflow store {uri} ({first})") from None
     if run.info.lifecycle_stage == "deleted":
         raise ConfigError(f"{where} is deleted in the MLflow store {uri}; restore it (mlflow runs restore) or drop it")
+    return run
+
+
+def _read_run(client: MlflowClient, uri: str, source: RunSource, run_id: str, allowed: Sequence[str]) -> RunRecord:
+    where = f"{source.key}: run {run_id!r}"
+    run = fetch_run(client, uri, run_id, where)
     if run.info.status != "FINISHED":
         raise ConfigError(
             f"{where} is {run.info.status}, not FINISHED: a report reads finished runs only "

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from fbcl.config.report import ReportConfig
 from fbcl.errors import ConfigError
-from fbcl.reports.runs import FailedRun, RunSource
+from fbcl.reports.runs import FailedRun, RunSource, fetch_run
 from fbcl.tracking import TAG_COMMAND, TAG_ERROR, TAG_JOB, TAG_PARENT, TAG_ROLE, TAG_STAGE, logger_config
 from fbcl.tracking.store import search
 
@@ -115,19 +115,11 @@ def read_failed(
 ) -> list[FailedRun]:
     """Each run of ``report.failed`` (stage -> ids), checked: in the store, not deleted, not
     FINISHED (a finished run belongs in report.runs), and a run of one of ``commands``."""
-    from mlflow.exceptions import MlflowException
-
     out = []
     for stage, ids in failed.items():
         for run_id in ids:
             where = f"report.failed.{stage}: run {run_id!r}"
-            try:
-                run = client.get_run(run_id)
-            except MlflowException as exc:
-                first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-                raise ConfigError(f"{where} is not in the MLflow store {uri} ({first})") from None
-            if run.info.lifecycle_stage == "deleted":
-                raise ConfigError(f"{where} is deleted in the MLflow store {uri}; restore it or drop it")
+            run = fetch_run(client, uri, run_id, where)
             if run.info.status == "FINISHED":
                 raise ConfigError(
                     f"{where} is FINISHED: a finished run is reported, give it in report.runs.{stage} instead"

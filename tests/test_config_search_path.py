@@ -56,3 +56,25 @@ def test_the_search_path_enters_the_config_hash_only_through_the_values_it_chang
         load_config(["curriculum.max_rounds=7"])
     )
     assert config_hash(load_config([search])) == config_hash(load_config([]))
+
+
+def test_a_pipeline_job_resolves_a_layout_of_the_user_s_folder(tmp_path, store):
+    from conftest import write_pipeline
+
+    from fbcl.commands.pipeline import run
+
+    _user_dir(tmp_path, **{"obstacles/my_room.yaml": ROOM})
+    path = write_pipeline(
+        tmp_path,
+        f"""
+        name: user_layouts
+        overrides: ["hydra.searchpath=[file://{tmp_path}/conf]", experiment=smoke]
+        stages:
+          apf:
+            command: validate
+            overrides: [policy=apf, "validation.envs=[my_room]"]
+        """,
+    )
+    load_config([])  # a composition without the user's folder happened before the pipeline ran
+    result = run(str(path), [])
+    assert [job["status"] for job in result["stages"]["apf"]] == ["ran"]

@@ -55,10 +55,12 @@ def note_search_path(sources: Sequence[Any]) -> None:
 
 
 def note_hydra_job() -> None:
-    """:func:`note_search_path` of the running Hydra job (the console script's, a launcher's)."""
+    """:func:`note_search_path` of the running Hydra job (the console script's, a launcher's); outside
+    one (a job function called directly) the last composition's stands."""
     from hydra.core.hydra_config import HydraConfig
 
-    note_search_path(HydraConfig.get().runtime.config_sources)
+    if HydraConfig.initialized():
+        note_search_path(HydraConfig.get().runtime.config_sources)
 
 
 def load_config(overrides: Sequence[str] = ()) -> DictConfig:

@@ -72,8 +72,10 @@ def run_job(
     anything: the cache was looked up, and its run will be found, by the planned config's hash.
     With ``writers`` (a directory), it holds its config's lock file there while it runs: the one
     writer of its run (fbcl.pipeline.writers)."""
+    from fbcl.config.loader import note_hydra_job
     from fbcl.tracking.params import hash_of, resolved_container
 
+    note_hydra_job()  # the job's own search path: layouts of a user's config folder resolve by name
     name = f"{cfg.logger.stage} {cfg.logger.job or ''}".strip()
     expected = planned.get(name)
     actual = hash_of(resolved_container(cfg))

@@ -26,7 +26,7 @@ stages:
     overrides: [curriculum=single, "curriculum.max_wall_s=${single_wall_s}"]
     sweep: {obstacles: [t1, t2, t3, t4], seed: "${seeds}"}
   proposed:
-    command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1740 (s)
+    command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1620 (s)
     sweep: {seed: "${seeds}"}
   table:
     command: report

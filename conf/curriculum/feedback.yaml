@@ -9,8 +9,9 @@ n_train: 30
 max_rounds: 50             # rounds (one training round + its validation) at most; null = unlimited
 max_frames: null           # env frames (one robot's control step) of training over the run; null = unlimited
 # s of wall time over the run (training + validation, resumed parts summed); null = unlimited.
-# 1740 stops training a minute early so the last validation and the final pass fit in 30 minutes.
-max_wall_s: 1740
+# 1620 stops training three minutes early so the round under way, the final pass on V1..V9 and the
+# held-out test pass fit in 30 minutes of the whole process.
+max_wall_s: 1620
 initial: t1                # T1: a conf/obstacles/ name or a layout file (obstacle-free T1, Fig. 3a)
 # Restart ε-greedy exploration at ε_init on a new training layout (the paper does not say). false:
 # with a 200k-frame anneal a restart would spend the whole next round acting mostly at random.

@@ -42,7 +42,7 @@ class CurriculumConfig:
     # ends, hence a finite default, as in conf/curriculum/*.yaml)
     max_rounds: int | None = 50
     max_frames: int | None = None  # env frames (one robot's control step) over the run; null = unlimited
-    max_wall_s: float | None = 1740.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
+    max_wall_s: float | None = 1620.0  # s, wall time over the run incl. validation and resumed parts; null = unlimited
     initial: str = "t1"  # feedback: the first training layout T1 (conf/obstacles/ name or file)
     # fixed: the training layouts in order (required); single: [] = the run's obstacles, or [NAME];
     # feedback: must be empty (its layouts are generated).

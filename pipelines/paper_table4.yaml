@@ -13,8 +13,11 @@
 name: paper_table4
 description: "The paper's Table 4: APF, DQN trained alone in T1..T4, and the feedback curriculum, on V1..V9"
 
-seeds: [0, 1, 2]
-single_wall_s: 600   # s of wall time per "w/o curriculum" job (training + its validations), the same for T1..T4
+seeds: [0, 1, 2, 3, 4]
+# env frames of training per "w/o curriculum" job, the same for T1..T4 on every machine (a wall
+# budget would train fewer frames on a slower or shared one); 2 M: what a curriculum job that
+# passes in two or three attempts trains.
+single_frames: 2000000
 launcher: basic      # one job at a time: jobs sharing the cores would train fewer frames in a wall budget
 
 stages:
@@ -23,7 +26,7 @@ stages:
     overrides: [policy=apf, validation=paper]
   single:
     command: train
-    overrides: [curriculum=single, "curriculum.max_wall_s=${single_wall_s}"]
+    overrides: [curriculum=single, "curriculum.max_frames=${single_frames}"]
     sweep: {obstacles: [t1, t2, t3, t4], seed: "${seeds}"}
   proposed:
     command: train   # the defaults: feedback curriculum, curriculum.max_wall_s=1620 (s)

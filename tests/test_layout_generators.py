@@ -43,8 +43,9 @@ EXAMPLES = {
         "wall_gap": 0.15,
     },
     "warehouse": {"kind": "warehouse", "seed": 1, "shelf": [0.4, 0.1], "rows": 5, "cols": 3, "aisle": 0.12},
+    "dead_ends": {"kind": "dead_ends", "seed": 2, "pockets": 4, "bars": 3, "min_gap": 0.1, "wall_gap": 0.1},
 }
-RANDOM_KINDS = ("scattered", "mixed")
+RANDOM_KINDS = ("scattered", "mixed", "dead_ends")
 FIELDS = [(kind, key) for kind in KINDS for key, *_ in fields_of(KINDS[kind])]
 
 
@@ -133,6 +134,13 @@ def test_an_unknown_key_is_refused_naming_it_and_the_allowed_ones(kind):
         ("warehouse", "aisle", -0.1, "must be >= 0 (m)"),
         ("warehouse", "shelf", [0.4, 0.0], "must be > 0 (m)"),
         ("warehouse", "orientation", "diagonal", "allowed: ['horizontal', 'vertical']"),
+        ("dead_ends", "pockets", -1, "must be >= 0"),
+        ("dead_ends", "bars", -2, "must be >= 0"),
+        ("dead_ends", "wall", 0.0, "generator.wall: 0.0 must be > 0 (m)"),
+        ("dead_ends", "bar_width", -0.01, "generator.bar_width: -0.01 must be > 0 (m)"),
+        ("dead_ends", "width", [0.0, 0.2], "generator.width: [0.0, 0.2] must be > 0 (m)"),
+        ("dead_ends", "depth", 0.0005, "must exceed 0.001 m"),
+        ("dead_ends", "facing", "towards", "allowed: ['away', 'random']"),
     ],
 )
 def test_an_out_of_range_value_is_refused_naming_the_key(kind, key, value, fragment):
@@ -238,6 +246,41 @@ def test_mixed_meets_constraints(seed, circles, rects, min_gap):
     assert all(0 <= r.yaw <= math.pi for r in layout.rectangles)
     if circles + rects >= 2:
         assert min_pair_gap(layout.obstacles) >= min_gap - 1e-9
+
+
+@PROPS
+@given(seed=st.integers(0, 10**6), pockets=st.integers(0, 6), bars=st.integers(0, 4), min_gap=st.floats(0.0, 0.12))
+def test_dead_ends_meet_constraints(seed, pockets, bars, min_gap):
+    """Three walls per pocket, its back wall between its mouth and the goal; min_gap between the
+    walls of different pockets and the bars; the walls of one pocket never overlap."""
+    if pockets + bars == 0:
+        pockets = 1
+    cfg = {"kind": "dead_ends", "seed": seed, "pockets": pockets, "bars": bars, "min_gap": min_gap, "wall_gap": 0.05}
+    layout = generate(cfg, "D")
+    _common_asserts(layout, cfg)
+    obstacles = layout.obstacles
+    assert len(obstacles) == 3 * pockets + bars and layout.min_gap is None
+    groups = [obstacles[3 * k : 3 * k + 3] for k in range(pockets)] + [[bar] for bar in obstacles[3 * pockets :]]
+    for back, *sides in groups[:pockets]:
+        to_goal = [math.dist((o.x, o.y), GOAL) for o in (back, *sides)]
+        assert to_goal[0] < min(to_goal[1:])  # the mouth faces away from the goal
+        assert 0 < min_pair_gap([back, *sides]) < 0.07  # the walls never overlap, and no robot passes between
+        assert 0.14 - 5e-5 <= math.dist((sides[0].x, sides[0].y), (sides[1].x, sides[1].y)) - 0.04 <= 0.3 + 5e-5
+    for bar in groups[pockets:]:
+        assert 0.4 - 5e-5 <= bar[0].width <= 0.7 + 5e-5 and bar[0].height == 0.04
+    for i, a in enumerate(groups):
+        for b in groups[i + 1 :]:
+            assert min(min_pair_gap([x, y]) for x in a for y in b) >= min_gap - 1e-9
+
+
+def test_dead_ends_with_nothing_to_place_are_refused():
+    with pytest.raises(LayoutError, match="pockets \\+ generator.bars must be >= 1"):
+        normalize(_example("dead_ends", pockets=0, bars=0), "bad")
+
+
+def test_dead_ends_too_many_pockets_fail_with_a_clear_error():
+    with pytest.raises(LayoutError, match="could not place pocket .* of 60 .*generator.max_attempts"):
+        generate(_example("dead_ends", pockets=60, max_attempts=200), "X")
 
 
 @PROPS

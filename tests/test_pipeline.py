@@ -60,10 +60,10 @@ def test_stages_run_after_what_they_need_and_sweeps_multiply(tmp_path: Path) -> 
 
 
 def test_overrides_change_the_files_keys(tmp_path: Path) -> None:
-    spec = load_pipeline(PIPELINES / "paper_table4.yaml", ["stages.proposed.sweep.seed=[0]", "single_wall_s=60"])
+    spec = load_pipeline(PIPELINES / "paper_table4.yaml", ["stages.proposed.sweep.seed=[0]", "single_frames=1000"])
     assert len(spec.stages["proposed"].jobs()) == 1
-    assert len(spec.stages["single"].jobs()) == 12
-    assert "curriculum.max_wall_s=60" in spec.stages["single"].overrides
+    assert len(spec.stages["single"].jobs()) == 20
+    assert "curriculum.max_frames=1000" in spec.stages["single"].overrides
 
 
 def test_override_values_are_hydra_text() -> None:

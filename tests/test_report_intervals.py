@@ -114,6 +114,7 @@ def log_train(
     test: dict[str, float] | None = None,
     fail: bool = False,
     frames: int = 1024,
+    decisions: tuple[dict, ...] = (NEW_ENV,),
 ) -> str:
     """A ``fbcl train`` run: per round ``val/<ENV>/success_rate`` (step = round), the final pass
     ``final/<ENV>/success_rate`` and, with ``test``, the held-out suite's ``test/<ENV>/success_rate``
@@ -135,7 +136,7 @@ def log_train(
                 metrics.update({f"test/{env}/success_rate": rate for env, rate in test.items()})
                 metrics["test/mean_success_rate"] = sum(test.values()) / len(test)
             tracker.log_metrics(metrics, step=last)
-            tracker.log_text(json.dumps(NEW_ENV) + "\n", "curriculum/decisions.jsonl")
+            tracker.log_text("".join(json.dumps(d) + "\n" for d in decisions), "curriculum/decisions.jsonl")
             if fail:
                 raise RuntimeError("the job failed on purpose")
     except RuntimeError:
@@ -302,6 +303,12 @@ def test_sweep_json_has_the_contracts_names_and_types(sweep_store, tmp_path):
     assert rows[0]["group"] == "curriculum.p_success=0.9" and rows[0]["pass"] == "2" and rows[0]["pass_n"] == "3"
     assert float(rows[0]["V2_ci_lo_pct"]) == pytest.approx(v2[0]) and float(rows[0]["test_T9_mean_pct"]) == 50.0
     assert float(rows[1]["test_mean_pct"]) == pytest.approx(70.0)
+    # per run: the lowest layout (the margin), the test mean, attempts; per group the median margin
+    assert "| min % | test mean % | rounds | attempts | layouts made |" in md
+    assert [v["min"] for v in p90["values"]] == [90.0, 95.0, 80.0] and p90["layout_min_median"] == pytest.approx(0.9)
+    assert [v["test mean"] for v in p90["values"]] == pytest.approx([65.0, 75.0, 55.0])
+    assert [v["attempts"] for v in p90["values"]] == [1.0, 1.0, 1.0]  # no restart decision
+    assert float(rows[0]["min_mean_pct"]) == pytest.approx(265 / 3) and float(rows[0]["test_mean_mean_pct"]) == 65.0
 
 
 def test_a_sweep_without_test_metrics_or_rounds_still_reports(tmp_path):
@@ -316,6 +323,19 @@ def test_a_sweep_without_test_metrics_or_rounds_still_reports(tmp_path):
     md = (out / "sweep.md").read_text()
     assert "Held-out test suite" not in md and "No learning curves" in md
     assert "test_mean_pct" not in (out / "sweep.csv").read_text()
+
+
+def test_a_runs_attempts_count_its_restarts(tmp_path):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    restart = {"action": "restart", "round": 5, "attempt": 2}
+    ids = [
+        log_train(uri, ["validation.envs=[v1]", "seed=0"], {"V1": 1.0}, decisions=(NEW_ENV, restart, restart)),
+        log_train(uri, ["validation.envs=[v1]", "seed=1"], {"V1": 1.0}, decisions=()),
+    ]
+    result = _report(uri, "sweep", _runs({"train": ids}), f"report.out_dir={tmp_path}")
+    (group,) = result["table"]["groups"]
+    assert [v["attempts"] for v in group["values"]] == [3.0, 1.0]
+    assert group["table"]["mean"]["attempts"] == 2.0 and "test mean" not in group["table"]["mean"]
 
 
 def test_one_run_has_the_interval_of_its_value(tmp_path):
@@ -450,6 +470,39 @@ def test_table4_compare_adds_a_column_and_failed_leaves_a_column_missing(sweep_s
     assert f"- `{t2}` (stage `single`, " in md
     assert "- Defaults (report.compare[0]: pipeline `defaults_study`, stage `train`): `" in md
     assert "- T2 (stage `single`, obstacles.name=T2): missing; failed: `" in md
+
+
+def test_table4_gives_the_test_suite_as_a_second_table(tmp_path):
+    """The train columns' test pass per entry with its interval; a validate column has none."""
+    uri = f"sqlite:///{tmp_path}/m.db"
+    apf = log_validate(uri, [ENVS, "policy=apf"], {"V1": 1.0, "V2": 0.5})
+    proposed = [
+        log_train(uri, [ENVS, f"seed={s}"], {"V1": 1.0, "V2": 1.0}, test={"H1": h1, "V1_FRESH": 1.0})
+        for s, h1 in enumerate([0.5, 0.75])
+    ]
+    out = tmp_path / "t4"
+    result = _report(
+        uri, "table4", _runs({"apf": [apf], "proposed": proposed}), "report.paper=false", f"report.out_dir={out}"
+    )
+    test = result["table"]["test"]
+    assert sorted(test) == ["APF", "Proposed"]  # the columns with runs; APF's runs have no test pass
+    assert test["APF"]["test mean"] == {"mean": None, "ci": None, "runs": 0}
+    assert test["Proposed"]["H1"]["mean"] == pytest.approx(0.625) and test["Proposed"]["H1"]["runs"] == 2
+    assert test["Proposed"]["H1"]["ci"] == pytest.approx([x / 100 for x in bootstrap_ci([50.0, 75.0])])
+    assert test["Proposed"]["test mean"]["mean"] == pytest.approx((0.75 + 0.875) / 2)
+    md = (out / "table4.md").read_text()
+    assert "## Held-out test suite" in md
+    lo, hi = bootstrap_ci([50.0, 75.0])
+    assert f"| H1 | – | – | – | – | – | 62.5 [{lo:.1f}, {hi:.1f}] |" in md
+    assert "| V1_FRESH | – | – | – | – | – | 100.0 [100.0, 100.0] |" in md
+    assert "| runs | 0 | 0 | 0 | 0 | 0 | 2 |" in md
+
+
+def test_table4_without_test_runs_has_no_test_table(tmp_path):
+    uri = f"sqlite:///{tmp_path}/m.db"
+    apf = log_validate(uri, [ENVS, "policy=apf"], {"V1": 1.0, "V2": 0.5})
+    result = _report(uri, "table4", _runs({"apf": [apf]}), "report.paper=false", f"report.out_dir={tmp_path}")
+    assert result["table"]["test"] == {} and "Held-out test suite" not in (tmp_path / "table4.md").read_text()
 
 
 # ------------------------------------------------------------------------------ report=robustness

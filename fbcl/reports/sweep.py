@@ -42,6 +42,7 @@ metrics; "table" and "values" repeat the first table's numbers in its units (suc
 from __future__ import annotations
 
 import json
+import statistics
 from collections.abc import Sequence
 from typing import Any
 
@@ -53,13 +54,13 @@ from fbcl.reports.runs import (
     Group,
     RunRecord,
     group_runs,
-    natural_key,
     report_layouts,
 )
 from fbcl.reports.stats import LEVEL, RESAMPLES, SEED
 from fbcl.reports.tables import (
     DASH,
     MISSING,
+    TEST_MEAN,
     Interval,
     PassRate,
     Report,
@@ -69,50 +70,48 @@ from fbcl.reports.tables import (
     markdown_table,
     number,
     short_id,
+    test_entries,
+    test_intervals,
 )
 
 COMMANDS = ("train",)
 CURVES = True  # sweep_curves.png: the rounds' validation across seeds
 # The per-run quantities besides success, in table order: (column, decimals of a group's mean).
-EXTRAS = (("rounds", 1), ("layouts_made", 1), ("frames", 0), ("wall_s", 0))
+EXTRAS = (("rounds", 1), ("attempts", 1), ("layouts_made", 1), ("frames", 0), ("wall_s", 0))
 SUCCESS_DECIMALS = 1  # success %, as the paper prints it
 MEAN = "mean"  # the mean over the layouts
-TEST_MEAN = "test mean"  # the held-out test suite's mean (test/mean_success_rate)
+MIN = "min"  # the lowest layout: a run's margin over P_success
 
 
-def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float]:
-    """One run's numbers: success % per layout and their mean, rounds, layouts made, frames, wall s."""
-    values = {name: 100.0 * record.rate(name) for name in layouts}
-    values[MEAN] = sum(values[name] for name in layouts) / len(layouts)
+def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float | None]:
+    """One run's numbers: success % per layout, their mean and minimum, rounds, attempts, layouts
+    made, frames, wall s."""
+    values: dict[str, float | None] = {name: 100.0 * record.rate(name) for name in layouts}
+    rates = [100.0 * record.rate(name) for name in layouts]
+    values[MEAN] = sum(rates) / len(rates)
+    values[MIN] = min(rates)
+    test_mean = record.test_mean()
+    values[TEST_MEAN] = None if test_mean is None else 100.0 * test_mean  # None: no test pass
     values["rounds"] = record.metric("curriculum/round")
     values["frames"] = record.metric("curriculum/frames")
     assert record.decisions is not None  # read_runs(..., decisions=True) for a sweep
     values["layouts_made"] = float(sum(1 for d in record.decisions if d.get("action") == "new_env"))
+    # attempt 1 until a restart (curriculum.restart_after) starts the run over
+    values["attempts"] = float(1 + sum(1 for d in record.decisions if d.get("action") == "restart"))
     values["wall_s"] = record.metrics.get("final/wall_s", record.wall_s)
     return values
-
-
-def test_entries(records: Sequence[RunRecord]) -> list[str]:
-    """Every held-out test entry any run logged, in natural order (empty: no run played the suite)."""
-    return sorted({e for r in records for e in r.test_entries()}, key=natural_key)
-
-
-def test_intervals(runs: Sequence[RunRecord], entries: Sequence[str]) -> dict[str, Interval]:
-    """Entry (and TEST_MEAN) -> success % over the runs that logged it."""
-    out = {e: Interval.of([100.0 * rate for r in runs if (rate := r.test_rate(e)) is not None]) for e in entries}
-    out[TEST_MEAN] = Interval.of([100.0 * mean for r in runs if (mean := r.test_mean()) is not None])
-    return out
 
 
 def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[FailedRun] = ()) -> Report:
     layouts = report_layouts(rc.layouts, records)
     groups = group_runs(records, rc.by, failed, stages=list(rc.runs), sources=[e.name() for e in rc.compare])
     entries = test_entries(records)
-    quantities = [*layouts, MEAN, *(name for name, _ in EXTRAS)]
+    quantities = [*layouts, MEAN, MIN, *([TEST_MEAN] if entries else []), *(name for name, _ in EXTRAS)]
     success_rows = [*layouts, MEAN]
-    decimals = {**{q: SUCCESS_DECIMALS for q in success_rows}, **dict(EXTRAS)}
+    percents = [*success_rows, MIN, TEST_MEAN]  # the quantities in % of the starts
+    decimals = {**{q: SUCCESS_DECIMALS for q in percents}, **dict(EXTRAS)}
     # a run's own rounds, layouts and frames are whole numbers; its success keeps the decimal
-    run_decimals = {q: SUCCESS_DECIMALS if q in success_rows else 0 for q in quantities}
+    run_decimals = {q: SUCCESS_DECIMALS if q in percents else 0 for q in quantities}
     # runs of report.compare grouped by params: say where each group's runs come from
     show_source = any(g.source for g in groups) and BY_STAGE not in rc.by
     key_headers = (["from"] if show_source else []) + list(rc.by)
@@ -125,7 +124,10 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         "seed",
         "run",
         *(f"{q} %" for q in success_rows),
+        f"{MIN} %",
+        *([f"{TEST_MEAN} %"] if entries else []),
         "rounds",
+        "attempts",
         "layouts made",
         "frames",
         "wall s",
@@ -140,7 +142,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         lost = [f.run_id for f in g.failed]
         if g.missing:
             md_rows.append([*key_cells(g), DASH, f"**{MISSING}**", *(MISSING for _ in quantities)])
-            interval_rows.append([g.label, 0, DASH, MISSING, *(MISSING for _ in success_rows)])
+            interval_rows.append([g.label, 0, DASH, MISSING, MISSING, *(MISSING for _ in success_rows)])
             if entries:
                 test_rows.append([g.label, 0, *(MISSING for _ in [*entries, TEST_MEAN])])
             csv_rows.append([*key_cells(g), 0, "", *([None, None] * len(quantities)), g.label, 1, " ".join(lost)])
@@ -157,7 +159,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
                     *(SpreadCell(values[q], None, run_decimals[q]).text() for q in quantities),
                 ]
             )
-        spread = {q: SpreadCell.of([v[q] for v in per_run], decimals[q]) for q in quantities}
+        spread = {q: SpreadCell.of([x for v in per_run if (x := v[q]) is not None], decimals[q]) for q in quantities}
         failed_note = f", {len(lost)} failed" if lost else ""
         md_rows.append(
             [
@@ -167,7 +169,8 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
                 *(f"**{spread[q].text()}**" for q in quantities),
             ]
         )
-        success = {q: Interval.of([v[q] for v in per_run]) for q in success_rows}
+        success = {q: Interval.of([x for v in per_run if (x := v[q]) is not None]) for q in success_rows}
+        margin = statistics.median(x for v in per_run if (x := v[MIN]) is not None)
         rate = PassRate.of(runs, layouts)
         tests = test_intervals(runs, entries) if entries else {}
         interval_rows.append(
@@ -176,6 +179,7 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
                 len(runs),
                 rate.threshold_text(),
                 rate.text(),
+                f"{margin:.{SUCCESS_DECIMALS}f}",
                 *(success[q].text() for q in success_rows),
             ]
         )
@@ -206,6 +210,8 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
                 "p_success": rate.p_success,
                 "layouts": {name: success[name].to_json(100.0) for name in layouts},
                 "layout_mean": success[MEAN].to_json(100.0),
+                # the margin over P_success: the median over runs of each run's lowest layout
+                "layout_min_median": margin / 100.0,
                 "test": {e: tests[e].to_json(100.0) for e in entries if tests[e].mean is not None},
                 "test_mean": tests[TEST_MEAN].to_json(100.0) if entries and tests[TEST_MEAN].mean is not None else None,
                 # the first table's numbers, in its units (success in %): the mean ± std row, each run's row
@@ -219,8 +225,9 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
     # the rows of groups with runs only (a missing group's line is shorter); fill them to the header
     csv_headers = [*key_headers, "runs", "seeds"]
     for q in quantities:
-        unit = "_pct" if q in success_rows else ""
-        csv_headers += [f"{q}_mean{unit}", f"{q}_std{unit}"]
+        unit = "_pct" if q in percents else ""
+        name = q.replace(" ", "_")  # "test mean" -> test_mean_mean_pct
+        csv_headers += [f"{name}_mean{unit}", f"{name}_std{unit}"]
     csv_headers += ["group", "missing", "failed", "pass", "pass_n", "pass_rate", "pass_ci_lo", "pass_ci_hi"]
     csv_headers += [f"{q}_ci_{end}_pct" for q in success_rows for end in ("lo", "hi")]
     if entries:
@@ -236,7 +243,9 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         "",
         "fbcl train runs, one row group per value; each run a row (its seed and run id), then the group's "
         "mean ± sample std over its runs. Success: % of the layout's starts in the final pass "
-        "(`final/<ENV>/success_rate`); mean: over the layouts. rounds: `curriculum/round`; layouts made: "
+        "(`final/<ENV>/success_rate`); mean: over the layouts; min: the lowest layout (the run's margin); "
+        f"{TEST_MEAN}: the held-out test suite's (`test/mean_success_rate`, when the runs played it). "
+        "rounds: `curriculum/round`; attempts: 1 + the run's `restart` decisions; layouts made: "
         "Algorithm 2's new layouts (`new_env` in `curriculum/decisions.jsonl`); frames: `curriculum/frames`; "
         f"wall s: `final/wall_s`, training and validation (resumed parts summed). `{MISSING}`: every run of "
         "the group failed (listed below).",
@@ -248,11 +257,15 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         "",
         f"Per group (as sweep.json names it): its finished runs, the P_success its runs were judged by (a "
         f"train run's `curriculum.p_success`), the pass rate over seeds (the runs whose every layout above "
-        f"has final success ≥ P_success, k/n, with its {LEVEL:.0%} Wilson score interval), and each mean "
+        f"has final success ≥ P_success, k/n, with its {LEVEL:.0%} Wilson score interval), the median over "
+        f"its runs of each run's lowest layout (the margin), and each mean "
         f"success % with its {LEVEL:.0%} percentile bootstrap interval over the runs ({RESAMPLES:,} "
         f"resamples, numpy default_rng({SEED}); one run: [x, x]).",
         "",
-        markdown_table(["group", "runs", "P_success", "pass", *(f"{q} %" for q in success_rows)], interval_rows),
+        markdown_table(
+            ["group", "runs", "P_success", "pass", f"median {MIN} %", *(f"{q} %" for q in success_rows)],
+            interval_rows,
+        ),
     ]
     if entries:
         md += [

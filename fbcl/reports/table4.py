@@ -11,7 +11,10 @@ the rows' layouts, then summarised over the runs.
 Below it, each cell's mean with its 95 % bootstrap interval over the runs and, per column, the pass
 rate over its runs (every layout at success >= the run's P_success) with its Wilson interval.
 ``report.compare`` adds a column per stage of another stored pipeline; a column whose runs all
-failed (``report.failed``) shows "missing", and the failed runs are listed. Figures: ``table4.png``
+failed (``report.failed``) shows "missing", and the failed runs are listed. Where runs played the
+held-out test suite (``fbcl train``'s test pass, ``test/<ENV>/success_rate``), a second table gives
+each column's test success per entry with its interval ("–": the column's runs have no test pass,
+as a ``validate`` run of the validation suite). Figures: ``table4.png``
 (each column's means with their intervals beside the paper's) and ``table4_curves.png`` (the train
 columns' validation success per curriculum round across seeds).
 """
@@ -29,6 +32,7 @@ from fbcl.reports.tables import (
     DASH,
     MEAN,
     MISSING,
+    TEST_MEAN,
     PassRate,
     Report,
     SuccessCell,
@@ -37,6 +41,8 @@ from fbcl.reports.tables import (
     markdown_table,
     short_id,
     success_cells,
+    test_entries,
+    test_intervals,
 )
 
 COMMANDS = ("train", "validate")  # the runs a column may hold: a trained network's or a policy's pass
@@ -202,6 +208,29 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
         "",
         markdown_table(["layout", *labels], interval_rows),
     ]
+    entries = test_entries(records)
+    tests = {label: test_intervals(runs, entries) for label, runs in by_column.items() if runs} if entries else {}
+    if entries:
+        md += [
+            "",
+            "## Held-out test suite",
+            "",
+            "The final network of each column's runs on the held-out test suite (`test/<ENV>/success_rate`; "
+            f"`{TEST_MEAN}`: `test/mean_success_rate`), layouts and starts the curriculum never saw and never "
+            "selected on: success % over the runs that played it, with its 95 % bootstrap interval, and "
+            f"those runs' count in the last row. `{DASH}`: no run of the column played the suite.",
+            "",
+            markdown_table(
+                ["entry", *labels],
+                [
+                    *(
+                        [entry, *(tests[label][entry].text() if label in tests else DASH for label in labels)]
+                        for entry in [*entries, TEST_MEAN]
+                    ),
+                    ["runs", *(str(tests[label][TEST_MEAN].runs) if label in tests else "0" for label in labels)],
+                ],
+            ),
+        ]
     if paper:
         md += [
             "",
@@ -256,6 +285,10 @@ def build(rc: ReportConfig, records: Sequence[RunRecord], failed: Sequence[Faile
             for label, column in paper.items()
         },
         "failed": [f.run_id for f in failed],
+        "test": {
+            label: {entry: {**interval.to_json(100.0), "runs": interval.runs} for entry, interval in column.items()}
+            for label, column in tests.items()
+        },
     }
     from fbcl.reports.figures import learning_curves_figure, table4_figure
 

@@ -27,6 +27,7 @@ log = logging.getLogger(__name__)
 
 DASH = "–"  # an empty cell: no run fills it
 MISSING = "missing"  # a cell whose runs all failed (report.failed): no finished run fills it
+TEST_MEAN = "test mean"  # the held-out test suite's mean (test/mean_success_rate)
 
 
 def mean_std(values: Sequence[float]) -> tuple[float | None, float | None]:
@@ -301,3 +302,17 @@ def success_cells(runs: Sequence[RunRecord], layouts: Sequence[str]) -> dict[str
         [sum(counts[r.run_id][n][1] for n in layouts) for r in runs],
     )
     return cells
+
+
+def test_entries(records: Sequence[RunRecord]) -> list[str]:
+    """Every held-out test entry any run logged, in natural order (empty: no run played the suite)."""
+    from fbcl.reports.runs import natural_key
+
+    return sorted({e for r in records for e in r.test_entries()}, key=natural_key)
+
+
+def test_intervals(runs: Sequence[RunRecord], entries: Sequence[str]) -> dict[str, Interval]:
+    """Entry (and TEST_MEAN) -> success % over the runs that logged it."""
+    out = {e: Interval.of([100.0 * rate for r in runs if (rate := r.test_rate(e)) is not None]) for e in entries}
+    out[TEST_MEAN] = Interval.of([100.0 * mean for r in runs if (mean := r.test_mean()) is not None])
+    return out

@@ -10,6 +10,7 @@ This package owns the registry of kinds and the entry points (:func:`generate`, 
   neighbouring edges exactly ``gap`` apart.
 - ``mixed``: circles and rectangles of random sizes and yaws, keeping ``min_gap``.
 - ``warehouse``: rows of rectangular shelves separated by aisles, centred on a point.
+- ``dead_ends``: U-shaped pockets whose mouths face away from the goal, and long thin bars.
 
 ``schema`` holds the fields every kind shares and the checks run before any work, ``placement`` the
 sampling, packing and retry logic the random kinds share. Every kind leaves the goal region clear
@@ -31,6 +32,7 @@ import logging
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+from fbcl.layouts.generators.dead_ends import DeadEndsConfig
 from fbcl.layouts.generators.grid import GridConfig
 from fbcl.layouts.generators.mixed import MixedConfig
 from fbcl.layouts.generators.scattered import ScatteredConfig
@@ -42,7 +44,7 @@ log = logging.getLogger(__name__)
 
 # kind -> its schema (fields, defaults, units) and builder
 KINDS: dict[str, type[GeneratorConfig]] = {
-    schema.KIND: schema for schema in (ScatteredConfig, GridConfig, MixedConfig, WarehouseConfig)
+    schema.KIND: schema for schema in (ScatteredConfig, GridConfig, MixedConfig, WarehouseConfig, DeadEndsConfig)
 }
 
 

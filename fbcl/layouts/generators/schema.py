@@ -212,7 +212,7 @@ def parse(schema: type[C], generator: Mapping[str, Any], name: str) -> C:
 
 # ------------------------------------------------------------------------------------ value checks
 NONNEGATIVE_LENGTHS = ("goal_clearance", "start_clearance", "min_gap", "wall_gap", "gap", "aisle", "cross_aisle")
-COUNTS = ("count", "circles", "rectangles")  # integers >= 0
+COUNTS = ("count", "circles", "rectangles", "pockets", "bars")  # integers >= 0
 AT_LEAST_ONE = ("rows", "cols", "max_attempts")
 POSITIVE_SIZES = ("radius", "side", "radii", "shelf", "size")  # m, every value > 0
 

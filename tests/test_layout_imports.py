@@ -31,8 +31,8 @@ ORDER = ["model", "geometry", "checks", "generators", "mutate", "resolve", "suit
 
 # Inside fbcl.layouts.generators: the shared schema, then placement, then one module per kind
 # (which import neither each other nor the package), then the package's registry.
-GENERATOR_ORDER = ["schema", "placement", "grid", "mixed", "scattered", "warehouse", "__init__"]
-GENERATOR_KINDS = {"grid", "mixed", "scattered", "warehouse"}
+GENERATOR_ORDER = ["schema", "placement", "dead_ends", "grid", "mixed", "scattered", "warehouse", "__init__"]
+GENERATOR_KINDS = {"dead_ends", "grid", "mixed", "scattered", "warehouse"}
 
 
 def _imported_names(path: Path) -> set[str]:

@@ -22,8 +22,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import urllib.error
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -37,7 +35,7 @@ from fbcl.config.loader import conf_dir
 from fbcl.config.schema import register_configs
 from fbcl.errors import ConfigError
 from fbcl.tracking import TAG_PARENT, TAG_ROLE
-from fbcl.tracking.server import check_store_for_launcher, local_server, ray_address, runs_elsewhere
+from fbcl.tracking.server import check_store_for_launcher, healthy, local_server, ray_address, runs_elsewhere
 
 pytestmark = pytest.mark.usefixtures("no_mlflow_env")
 
@@ -473,14 +471,6 @@ def postgres() -> Iterator[str]:
         shutil.rmtree(home, ignore_errors=True)
 
 
-def _healthy(url: str) -> bool:
-    try:
-        with urllib.request.build_opener(urllib.request.ProxyHandler({})).open(url + "/health", timeout=2) as response:
-            return bool(response.status == 200)
-    except (urllib.error.URLError, OSError):
-        return False
-
-
 @pytest.fixture
 def shared_server(postgres, tmp_path) -> Iterator[str]:
     """docs/pipelines.md's shared server, on 127.0.0.1: `mlflow server` over PostgreSQL with 2
@@ -499,7 +489,7 @@ def shared_server(postgres, tmp_path) -> Iterator[str]:
         proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:
         deadline = time.monotonic() + 120
-        while not _healthy(url):
+        while not healthy(url):
             log_text = (tmp_path / "mlflow-server.log").read_text(errors="replace")
             assert proc.poll() is None and time.monotonic() < deadline, log_text[-3000:]
             time.sleep(0.3)

@@ -86,8 +86,8 @@ MIN = "min"  # the lowest layout: a run's margin over P_success
 def run_values(record: RunRecord, layouts: Sequence[str]) -> dict[str, float | None]:
     """One run's numbers: success % per layout, their mean and minimum, rounds, attempts, layouts
     made, frames, wall s."""
-    values: dict[str, float | None] = {name: 100.0 * record.rate(name) for name in layouts}
     rates = [100.0 * record.rate(name) for name in layouts]
+    values: dict[str, float | None] = dict(zip(layouts, rates, strict=True))
     values[MEAN] = sum(rates) / len(rates)
     values[MIN] = min(rates)
     test_mean = record.test_mean()

@@ -241,7 +241,8 @@ def _die_with_parent() -> Callable[[], None] | None:
     return preexec
 
 
-def _healthy(url: str) -> bool:
+def healthy(url: str) -> bool:
+    """Whether the MLflow server at ``url`` answers its ``/health`` endpoint within 2 s."""
     try:
         # never through $http_proxy: the server is on this machine's loopback
         with urllib.request.build_opener(urllib.request.ProxyHandler({})).open(url + "/health", timeout=2) as response:
@@ -356,7 +357,7 @@ def local_server(
                     start_new_session=True,
                     preexec_fn=_die_with_parent(),
                 )
-            while proc.poll() is None and not _healthy(url):
+            while proc.poll() is None and not healthy(url):
                 if time.monotonic() - started > start_timeout_s:
                     raise RuntimeError(
                         f"MLflow server at {url} did not answer within {start_timeout_s:.0f} s "

@@ -114,6 +114,7 @@ def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, 
 
     from fbcl.agents.dqn import DQNAgent
     from fbcl.config.agent import AgentConfig
+    from fbcl.envs.memory import memory_spec
     from fbcl.runtime import set_torch_threads
 
     set_torch_threads(cfg.torch_threads)
@@ -121,5 +122,7 @@ def bench_agent(cfg: DictConfig, layout: Layout) -> tuple[RobotSpec, WorldSpec, 
     robot, world_spec = training_specs(cfg, layout)
     agent_cfg = OmegaConf.to_object(cfg.agent)
     assert isinstance(agent_cfg, AgentConfig)  # cfg.agent is typed by the schema
-    agent = DQNAgent.for_robot(agent_cfg, robot, world_spec.max_goal_distance)
+    agent = DQNAgent.for_robot(
+        agent_cfg, robot, world_spec.max_goal_distance, memory=memory_spec(agent_cfg, world_spec)
+    )
     return robot, world_spec, agent

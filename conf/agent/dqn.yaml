@@ -1,7 +1,7 @@
 # fbcl's DQN: a double DQN with 5-step returns and advantage learning, sized to learn on a 2-core
 # CPU. Why each value: docs/results.md. Keys not listed keep the schema's default and its comment
 # (fbcl/config/agent.py): activation, lr_final, lr_anneal_frames, ema_decay, loss, grad_clip,
-# eps_init, keep_replay_across_layouts.
+# eps_init, keep_replay_across_layouts, progress_memory.
 kind: dqn
 hidden: [256, 256]          # units per hidden layer
 lr: 1.0e-3                  # Adam learning rate

@@ -29,6 +29,10 @@ class AgentConfig:
     # states s_t = [d, θ, ps0..ps7] per network input, oldest first (the paper stacks 3; 0.1 s each).
     # A checkpoint carries it, so validation stacks what the network was trained on.
     frame_stack: int = 3
+    # The network also reads two numbers per robot beside its stack: steps since the goal distance
+    # last improved (over world.immobile.window) and how far it lies behind its best (over the
+    # arena's largest goal distance); fbcl.envs.memory. A checkpoint carries it. false = the stack alone.
+    progress_memory: bool = False
     ema_decay: float = 0.0  # per optimizer step; validation plays this EMA of the online weights (0 = the online net)
     # Q units (rewards × reward_scale): greedy play (validation, the final pass) keeps turning the
     # way its last action turned while that action's Q is within this of the best one's, when the

@@ -13,8 +13,9 @@ import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
-from torchrl.envs import CatFrames, Compose, EnvBase, RewardSum, TransformedEnv
+from torchrl.envs import CatFrames, Compose, EnvBase, RewardSum, Transform, TransformedEnv
 
+from fbcl.envs.memory import MEMORY_FEATURES, ProgressMemorySpec, ProgressTracker
 from fbcl.world.arena import World
 from fbcl.world.robot import STACK_FRAMES
 
@@ -115,21 +116,80 @@ class EpuckEnv(EnvBase):
         super().close(raise_if_closed=raise_if_closed)
 
 
+class ProgressMemory(Transform):
+    """Appends each robot's progress memory (``agent.progress_memory``; fbcl.envs.memory) to its
+    stack under STACK_KEY, after CatFrames: MEMORY_FEATURES more values per input, kept from the goal
+    distance d of the observations (``[d, θ, ps0..ps7]``). A reset starts the memory of the robots
+    it resets (all of them, or those of the ``_reset`` mask); a step advances every robot's.
+    Stateful, so it transforms an env's outputs only, never stored data."""
+
+    def __init__(self, spec: ProgressMemorySpec, num_robots: int) -> None:
+        super().__init__(in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])
+        self.spec = spec
+        self.tracker = ProgressTracker(spec, num_robots)
+
+    def _distance(self, tensordict: TensorDictBase) -> np.ndarray:
+        return tensordict.get(OBSERVATION_KEY)[..., 0].reshape(-1).cpu().numpy()
+
+    def _append(self, tensordict: TensorDictBase) -> TensorDictBase:
+        stack = tensordict.get(STACK_KEY)
+        memory = torch.as_tensor(self.tracker.features(), dtype=stack.dtype, device=stack.device)
+        tensordict.set(STACK_KEY, torch.cat([stack, memory.reshape(*stack.shape[:-1], MEMORY_FEATURES)], dim=-1))
+        return tensordict
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        self.tracker.update(slice(None), self._distance(next_tensordict))
+        return self._append(next_tensordict)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        distance = self._distance(tensordict_reset)
+        mask = tensordict.get("_reset", None) if tensordict is not None else None
+        idx = np.arange(distance.size) if mask is None else np.flatnonzero(mask.reshape(-1).cpu().numpy())
+        self.tracker.reset(idx, distance[idx])
+        return self._append(tensordict_reset)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        raise RuntimeError("ProgressMemory keeps per-robot state of a running env; it does not transform stored data")
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        stack = observation_spec[STACK_KEY]
+        lead = stack.shape[:-1]
+        shape = (*lead, stack.shape[-1] + MEMORY_FEATURES)
+        if isinstance(stack, Bounded):
+            # steps over the window in [0, 1]; the distance behind the best in [-δ, D] over D
+            low = torch.tensor([0.0, -self.spec.min_progress / self.spec.distance_scale], dtype=stack.dtype)
+            high = torch.tensor([1.0, 1.0], dtype=stack.dtype)
+            observation_spec[STACK_KEY] = Bounded(
+                low=torch.cat([stack.space.low, low.to(stack.device).expand(*lead, MEMORY_FEATURES)], dim=-1),
+                high=torch.cat([stack.space.high, high.to(stack.device).expand(*lead, MEMORY_FEATURES)], dim=-1),
+                shape=shape,
+                dtype=stack.dtype,
+                device=stack.device,
+            )
+        else:
+            observation_spec[STACK_KEY] = Unbounded(shape=shape, dtype=stack.dtype, device=stack.device)
+        return observation_spec
+
+
 def stacked_env(
     world: World | WorldGroup,
     device: str | torch.device = "cpu",
     episode_reward: bool = False,
     frames: int = STACK_FRAMES,
+    memory: ProgressMemorySpec | None = None,
 ) -> TransformedEnv:
     """The env the policy sees: the base env plus a stack of the last ``frames`` states
     (agent.frame_stack; the paper's 3 give [s_{t-2}, s_{t-1}, s_t], 30 values for the e-puck) under
-    STACK_KEY; with ``episode_reward`` also each robot's running return under EPISODE_REWARD_KEY
-    (RewardSum), as training logs it.
+    STACK_KEY, followed by the progress memory when ``memory`` is given (agent.progress_memory);
+    with ``episode_reward`` also each robot's running return under EPISODE_REWARD_KEY (RewardSum),
+    as training logs it.
 
     At a reset the stack is padded with copies of the first observation (CatFrames' "same" padding);
     fbcl.agents.policy.FrameStack does the same for validation, so both feed the network alike.
     """
-    transforms = [CatFrames(N=int(frames), dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])]
+    transforms: list[Transform] = [CatFrames(N=int(frames), dim=-1, in_keys=[OBSERVATION_KEY], out_keys=[STACK_KEY])]
+    if memory is not None:
+        transforms.append(ProgressMemory(memory, world.num_robots))
     if episode_reward:
         transforms.append(RewardSum(in_keys=["reward"], out_keys=[EPISODE_REWARD_KEY]))
     return TransformedEnv(EpuckEnv(world, device=device), Compose(*transforms))

@@ -99,7 +99,7 @@ def train_round(
     per_batch = int(cfg.frames_per_batch)
     frames = max(per_batch, int(np.ceil(frames / per_batch)) * per_batch)
     try:
-        env = stacked_env(world, episode_reward=True, frames=cfg.frame_stack)
+        env = stacked_env(world, episode_reward=True, frames=cfg.frame_stack, memory=agent.memory)
         env.set_seed(seed)
         collector = Collector(
             env,

@@ -22,6 +22,7 @@ from omegaconf import DictConfig
 from fbcl.agents.dqn import DQNAgent, GreedyPolicy, load_greedy_policy
 from fbcl.curriculum import CurriculumController, Decision, derive_layout_seed, furthest_round
 from fbcl.curriculum.records import TrainingLayout
+from fbcl.envs.memory import memory_spec
 from fbcl.evaluation import evaluate_suite
 from fbcl.evaluation.held_out import evaluate_test_suite
 from fbcl.evaluation.results import SuiteResult
@@ -224,7 +225,13 @@ class CurriculumTrainer:
         """A DQN for the robot, its initial weights drawn after ``torch.manual_seed(torch_seed)``."""
         torch.manual_seed(torch_seed)
         setup = self.setup
-        return DQNAgent.for_robot(setup.agent, setup.robot, setup.world.max_goal_distance, device=str(self.cfg.device))
+        return DQNAgent.for_robot(
+            setup.agent,
+            setup.robot,
+            setup.world.max_goal_distance,
+            device=str(self.cfg.device),
+            memory=memory_spec(setup.agent, setup.world),
+        )
 
     def _fresh_agent(self, attempt: int) -> None:
         """A new network, target, optimizer, ε and replay for ``attempt``, seeded from the run seed
@@ -440,13 +447,18 @@ class CurriculumTrainer:
         robot, spec = specs_from_config(self.cfg, layout)
         seen: list[np.ndarray] = []
 
-        class Recording:  # the policy, keeping the stacks it is shown
+        class Recording:  # the policy, keeping the network inputs it is shown (its memory's values too)
             name = policy.name
             frames = policy_frames(policy)
+            stateful = policy.stateful
 
-            def act(self, stacks: np.ndarray) -> np.ndarray:
-                seen.append(np.array(stacks, dtype=np.float32))
-                return policy.act(stacks)
+            def reset(self, num_robots: int) -> None:
+                policy.reset(num_robots)
+
+            def act(self, stacks: np.ndarray, robots: np.ndarray | None = None) -> np.ndarray:
+                actions = policy.act(stacks, robots)
+                seen.append(np.array(policy.last_input, dtype=np.float32))
+                return actions
 
         world_spec = dataclasses.replace(spec, sync_robot_bodies=False)
         with World(robot, world_spec, layout, len(starts), seed=int(self.cfg.validation.seed)) as world:

@@ -31,6 +31,7 @@ from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network, observation_s
 from fbcl.agents.dqn.objectives import FusedDQNLoss
 from fbcl.config.agent import AgentConfig, check_agent_config
 from fbcl.envs import STACK_KEY
+from fbcl.envs.memory import MEMORY_FEATURES, ProgressMemorySpec
 from fbcl.world.robot import RobotSpec
 
 log = logging.getLogger(__name__)
@@ -60,12 +61,24 @@ class DQNAgent:
         scale: torch.Tensor,
         device: str = "cpu",
         turn_direction: np.ndarray | None = None,
+        memory: ProgressMemorySpec | None = None,
     ) -> None:
         check_agent_config(cfg)
         self.cfg = cfg
         self.obs_dim, self.n_actions = obs_dim, n_actions
-        if obs_dim % cfg.frame_stack:
-            raise ValueError(f"DQNAgent: obs_dim {obs_dim} is not agent.frame_stack ({cfg.frame_stack}) states")
+        if bool(cfg.progress_memory) != (memory is not None):
+            raise ValueError(
+                f"DQNAgent: agent.progress_memory={cfg.progress_memory} needs a memory spec exactly when true "
+                f"(got {memory!r}; fbcl.envs.memory.memory_spec)"
+            )
+        # the progress memory's values follow the stack in every input (fbcl.envs.memory)
+        self.memory = memory
+        stacked = obs_dim - (MEMORY_FEATURES if memory is not None else 0)
+        if stacked <= 0 or stacked % cfg.frame_stack:
+            raise ValueError(
+                f"DQNAgent: obs_dim {obs_dim} is not agent.frame_stack ({cfg.frame_stack}) states"
+                + (f" and {MEMORY_FEATURES} memory values" if memory is not None else "")
+            )
         # which way each action turns (RobotSpec.turn_direction): the turn hysteresis of greedy play
         # needs it, and checkpoints carry it so that a saved network plays as it was validated
         self.turn_direction = None if turn_direction is None else np.asarray(turn_direction, dtype=np.int64)
@@ -100,18 +113,28 @@ class DQNAgent:
         self.counters = Counters()
 
     @classmethod
-    def for_robot(cls, cfg: AgentConfig, robot: RobotSpec, max_goal_distance: float, device: str = "cpu") -> DQNAgent:
+    def for_robot(
+        cls,
+        cfg: AgentConfig,
+        robot: RobotSpec,
+        max_goal_distance: float,
+        device: str = "cpu",
+        memory: ProgressMemorySpec | None = None,
+    ) -> DQNAgent:
         """An agent for ``robot``: inputs of agent.frame_stack states, scaled by the arena's
-        largest goal distance (m) and the sensor range, and the robot's turn directions."""
+        largest goal distance (m) and the sensor range, and the robot's turn directions; then the
+        progress memory's values when ``memory`` is given (agent.progress_memory)."""
         frames = cfg.frame_stack
-        scale = observation_scale(max_goal_distance, robot.sensor_range, robot.n_sensors, frames)
+        extra = MEMORY_FEATURES if memory is not None else 0
+        scale = observation_scale(max_goal_distance, robot.sensor_range, robot.n_sensors, frames, memory=extra)
         return cls(
             cfg,
-            obs_dim=frames * robot.state_dim,
+            obs_dim=frames * robot.state_dim + extra,
             n_actions=robot.n_actions,
             scale=scale,
             device=device,
             turn_direction=robot.turn_direction,
+            memory=memory,
         )
 
     # ------------------------------------------------------------------ exploration
@@ -218,6 +241,7 @@ class DQNAgent:
             self.cfg.turn_hysteresis,
             turn_direction=directions,
             frames=self.cfg.frame_stack,
+            memory=self.memory,
         )
 
     # ------------------------------------------------------------------ checkpoints
@@ -229,6 +253,7 @@ class DQNAgent:
             "n_actions": self.n_actions,
             "agent_cfg": dataclasses.asdict(self.cfg),
             "turn_direction": None if self.turn_direction is None else self.turn_direction.tolist(),
+            "progress_memory": None if self.memory is None else self.memory.to_dict(),
             "q_network": self.q_network.state_dict(),
             # what a checkpoint's greedy policy plays; the online network unless agent.ema_decay > 0
             "greedy_network": self.scored_network.state_dict(),

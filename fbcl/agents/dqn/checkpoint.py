@@ -3,8 +3,8 @@ artifact URI (``runs:/RUN_ID/PATH``).
 
 A checkpoint is ``DQNAgent.state_dict()`` saved with ``torch.save`` (plain tensors and containers,
 loaded with ``weights_only=True``): format tag, network sizes, the agent config, the actions' turn
-directions (for greedy play's turn hysteresis), the online and greedy networks' weights, loss
-(online + target), optimizer, counters and RNG.
+directions (for greedy play's turn hysteresis), the progress memory's spec (None without one), the
+online and greedy networks' weights, loss (online + target), optimizer, counters and RNG.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from fbcl.agents.dqn.modules import GreedyPolicy, build_q_network
+from fbcl.envs.memory import MEMORY_FEATURES, ProgressMemorySpec
 from fbcl.errors import ConfigError
 from fbcl.world.robot import STACK_FRAMES
 
@@ -27,19 +28,26 @@ def checkpoint_frames(state: dict[str, Any]) -> int:
     return int(state["agent_cfg"].get("frame_stack", STACK_FRAMES))
 
 
+def checkpoint_memory(state: dict[str, Any]) -> ProgressMemorySpec | None:
+    """The progress memory a checkpoint's network reads (agent.progress_memory), None without one
+    (and in checkpoints from before the option)."""
+    memory = state.get("progress_memory")
+    return None if memory is None else ProgressMemorySpec(**memory)
+
+
 def check_compatible(
     state: Any, obs_dim: int | None, n_actions: int, source: str, state_dim: int | None = None
 ) -> None:
     """A clear error unless ``state`` is an fbcl DQN checkpoint for this observation/action size:
     ``obs_dim`` values per input, or with ``obs_dim=None`` stacks of ``state_dim``-value states, as
-    many as the checkpoint's agent.frame_stack."""
+    many as the checkpoint's agent.frame_stack (and its progress memory's values, if it has one)."""
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         found = state.get("format") if isinstance(state, dict) else None
         raise ConfigError(f"{source}: not an fbcl DQN checkpoint (format {found!r}, expected {CHECKPOINT_FORMAT!r})")
     if obs_dim is None:
         if state_dim is None:
             raise ValueError("check_compatible: give obs_dim or state_dim")
-        obs_dim = state_dim * checkpoint_frames(state)
+        obs_dim = state_dim * checkpoint_frames(state) + (MEMORY_FEATURES if state.get("progress_memory") else 0)
     if int(state["obs_dim"]) != obs_dim or int(state["n_actions"]) != n_actions:
         raise ConfigError(
             f"{source}: the checkpoint's network takes {state['obs_dim']} observations and "
@@ -118,6 +126,13 @@ def load_greedy_policy(
         raise ConfigError(
             f"policy.path {str(path_or_uri)!r}: a turn hysteresis of {margin} needs the robot's turn directions"
         )
-    policy = GreedyPolicy(network, device, margin, turn_direction=turn_direction, frames=checkpoint_frames(state))
+    policy = GreedyPolicy(
+        network,
+        device,
+        margin,
+        turn_direction=turn_direction,
+        frames=checkpoint_frames(state),
+        memory=checkpoint_memory(state),
+    )
     policy.name = f"dqn:{path_or_uri}"
     return policy

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from conftest import write_pipeline as write
@@ -145,3 +146,30 @@ def test_status_counts_jobs_and_says_why_each_new_one_would_run(
     assert later["why"]["apf seed=0"].endswith("this code is sha256:0000000000000000")
     # with reuse: config, any code version counts
     assert status(str(path), ["reuse=config"])["stages"]["apf"]["done"] == 2
+
+
+def test_a_key_that_stored_runs_lack_at_its_schema_default_is_not_a_difference(
+    tmp_path: Path, store: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A release adds a config key with its default: stored runs never logged it, their config hash
+    is unchanged, and a new job's reason names what differs, not that key."""
+    import fbcl.config.schema as schema
+    import fbcl.tracking.params as params
+    from fbcl.commands.pipeline import run, status
+
+    path = write(tmp_path, TINY)
+    run(str(path))
+    real_resolved, real_defaults = params.resolved_container, schema.schema_defaults
+
+    def with_knob(container: Any) -> Any:
+        return {**container, "extra": {"knob": False}}
+
+    monkeypatch.setattr(params, "resolved_container", lambda cfg: with_knob(real_resolved(cfg)))
+    monkeypatch.setattr(schema, "schema_defaults", lambda: with_knob(real_defaults()))
+    apf = status(str(path), ["stages.apf.sweep.seed=[0,1,2]"])["stages"]["apf"]
+    assert (apf["done"], apf["new"]) == (2, 1)
+    assert apf["why"]["apf seed=2"].startswith("config: seed (") and "knob" not in apf["why"]["apf seed=2"]
+
+    monkeypatch.setattr(schema, "schema_defaults", real_defaults)  # a key the schema lacks: a difference
+    apf = status(str(path), ["stages.apf.sweep.seed=[0,1,2]"])["stages"]["apf"]
+    assert apf["new"] == 3 and "extra.knob (<absent> -> " in apf["why"]["apf seed=0"]

@@ -50,6 +50,7 @@ class Nearest:
         return self.pool[command]
 
     def why(self, stage: StageSpec, job: Job) -> str:
+        from fbcl.config.schema import schema_defaults
         from fbcl.tracking.params import HASH_EXCLUDE, params_of, resolved_container
         from fbcl.tracking.store import TAG_CODE_VERSION, TAG_CONFIG_HASH, TAG_STAGE
 
@@ -68,10 +69,16 @@ class Nearest:
         def counted(key: str) -> bool:
             return not any(key == p or key.startswith(p + ".") for p in HASH_EXCLUDE)
 
+        # a key a stored run lacks had its schema default then (the config hash reads it so too)
+        defaults = params_of(schema_defaults())
+
         def diff(run: Any) -> list[str]:
             theirs = run.data.params
-            keys = sorted(k for k in set(mine) | set(theirs) if counted(k) and mine.get(k) != theirs.get(k))
-            return keys
+            return sorted(
+                k
+                for k in set(mine) | set(theirs)
+                if counted(k) and mine.get(k, defaults.get(k)) != theirs.get(k, defaults.get(k))
+            )
 
         scored = []
         for order, run in enumerate(runs):  # newest first

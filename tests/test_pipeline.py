@@ -354,6 +354,7 @@ def _tiny() -> str:
         ("robustness", ["robustness.md", "robustness.csv", "robustness.png"]),
         ("blind_arc", ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_failures.csv"]),
         ("defaults_study", ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_curves.png"]),
+        ("robust_levers", ["sweep.md", "sweep.csv", "sweep.json", "sweep.png", "sweep_curves.png"]),
     ],
 )
 def test_every_shipped_pipeline_runs_end_to_end_on_tiny_budgets(tmp_path: Path, store: Path, name, files) -> None:

@@ -19,8 +19,8 @@ seeds: [0, 1, 2, 3, 4]
 # passes in two or three attempts trains.
 single_frames: 2000000
 launcher: basic      # one job at a time: jobs sharing the cores would train fewer frames in a wall budget
-# A finished job counts when its config matches, whatever code version ran it: the table takes several
-# sessions of a 2-core machine, and the `proposed` jobs are `defaults_study`'s seeds 0-4.
+# A finished job counts when its config matches, whatever code version ran it: the table takes about
+# 5 hours of a 2-core machine, killed and continued, and the `proposed` jobs are `defaults_study`'s seeds 0-4.
 reuse: config
 
 stages:

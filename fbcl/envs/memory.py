@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fbcl.world.progress import progress_step
+
 if TYPE_CHECKING:
     from fbcl.config.agent import AgentConfig
     from fbcl.world.robot import WorldSpec
@@ -67,8 +69,7 @@ class ProgressTracker:
     """Per-robot goal-distance bests and the steps since each was last improved.
 
     ``reset(idx, d)`` starts robots' episodes at distance ``d`` (m); ``update(idx, d)`` is one step.
-    The rule is the world's immobile rule (``fbcl.world.arena``): a step improves when ``d`` falls
-    below the best by more than ``min_progress``.
+    The rule is the world's immobile rule, one function for both (``fbcl.world.progress``).
     """
 
     def __init__(self, spec: ProgressMemorySpec, num_robots: int) -> None:
@@ -86,10 +87,7 @@ class ProgressTracker:
 
     def update(self, idx: np.ndarray | slice, distance: np.ndarray) -> None:
         d = np.asarray(distance, dtype=np.float64)
-        best = self.best[idx]
-        improved = d < best - self.spec.min_progress
-        self.best[idx] = np.where(improved, d, best)
-        self.steps[idx] = np.where(improved, 0, self.steps[idx] + 1)
+        self.best[idx], self.steps[idx] = progress_step(self.best[idx], self.steps[idx], d, self.spec.min_progress)
         self.distance[idx] = d
 
     def features(self, idx: np.ndarray | slice = slice(None)) -> np.ndarray:

@@ -38,8 +38,13 @@ class Nearest:
     """The stored FINISHED runs of each command, to say why a new job is not one of them."""
 
     def __init__(self, planner: Planner) -> None:
+        from fbcl.config.schema import schema_defaults
+        from fbcl.tracking.params import params_of
+
         self.planner = planner
         self.pool: dict[str, list[Any]] = {}
+        # a key a stored run lacks had its schema default then (the config hash reads it so too)
+        self.defaults = params_of(schema_defaults())
 
     def runs(self, command: str) -> list[Any]:
         if command not in self.pool:
@@ -50,7 +55,6 @@ class Nearest:
         return self.pool[command]
 
     def why(self, stage: StageSpec, job: Job) -> str:
-        from fbcl.config.schema import schema_defaults
         from fbcl.tracking.params import HASH_EXCLUDE, params_of, resolved_container
         from fbcl.tracking.store import TAG_CODE_VERSION, TAG_CONFIG_HASH, TAG_STAGE
 
@@ -69,8 +73,7 @@ class Nearest:
         def counted(key: str) -> bool:
             return not any(key == p or key.startswith(p + ".") for p in HASH_EXCLUDE)
 
-        # a key a stored run lacks had its schema default then (the config hash reads it so too)
-        defaults = params_of(schema_defaults())
+        defaults = self.defaults
 
         def diff(run: Any) -> list[str]:
             theirs = run.data.params

@@ -22,6 +22,7 @@ from fbcl.layouts.geometry import ObstacleArrays, clearance
 from fbcl.layouts.model import Circle, Layout, Rectangle
 from fbcl.world._bullet import pybullet
 from fbcl.world.kinematics import integrate, wrap_angle
+from fbcl.world.progress import progress_step
 from fbcl.world.robot import OUTCOME_ID, RobotSpec, WorldSpec
 
 OBSTACLE_GROUP = 0b01  # walls and obstacles: what the IR rays can hit
@@ -404,9 +405,9 @@ class World:
         free = self.clearance(np.column_stack([x, y]))
         collided = free <= CONTACT_TOLERANCE
         reached = (after <= spec.goal_radius) & ~collided  # collision beats goal in the same step
-        improved = after < self.best_distance[idx] - spec.immobile_min_progress
-        self.best_distance[idx] = np.where(improved, after, self.best_distance[idx])
-        self.steps_since_progress[idx] = np.where(improved, 0, self.steps_since_progress[idx] + 1)
+        self.best_distance[idx], self.steps_since_progress[idx] = progress_step(
+            self.best_distance[idx], self.steps_since_progress[idx], after, spec.immobile_min_progress
+        )
         terminated = collided | reached
         timeout = ~terminated & (self.steps[idx] >= spec.max_steps)
         immobile = ~terminated & ~timeout & (self.steps_since_progress[idx] >= spec.immobile_window)
